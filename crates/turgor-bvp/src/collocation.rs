@@ -1,0 +1,327 @@
+//! Three-stage Lobatto IIIA collocation (4th order, C¹ cubic Hermite interpolant): the
+//! discretisation of MATLAB's `bvp4c` and scipy's `solve_bvp`.
+//!
+//! On each interval `[s_i, s_{i+1}]`, `h = s_{i+1} − s_i`, the collocation residual is
+//!
+//! ```text
+//!   y_mid = (y_i + y_{i+1})/2 − h/8 (f_{i+1} − f_i)
+//!   r_i   = y_{i+1} − y_i − h/6 (f_i + 4 f(s_mid, y_mid) + f_{i+1})
+//! ```
+//!
+//! The unknown parameters are carried as constant states (`p_{i+1} − p_i = 0` rows), so that the
+//! Newton matrix is almost block diagonal with block size `m = n + k` ([`crate::abd`]).
+
+use crate::abd::AbdMatrix;
+use crate::problem::{BvpProblem, DataDerivative};
+
+/// Scratch buffers for one mesh; reused across Newton iterations (no allocation in the loop).
+#[derive(Debug, Default, Clone)]
+pub struct Workspace {
+    /// `f` at the nodes, N×n.
+    pub f: Vec<f64>,
+    /// `y` at the interval midpoints, (N−1)×n.
+    pub ymid: Vec<f64>,
+    /// `f` at the interval midpoints, (N−1)×n.
+    pub fmid: Vec<f64>,
+    jy_node: Vec<f64>,
+    jp_node: Vec<f64>,
+    jy_mid: Vec<f64>,
+    jp_mid: Vec<f64>,
+    tmp: Vec<f64>,
+}
+
+impl Workspace {
+    fn ensure(&mut self, nodes: usize, n: usize, k: usize) {
+        self.f.resize(nodes * n, 0.0);
+        self.ymid.resize((nodes - 1) * n, 0.0);
+        self.fmid.resize((nodes - 1) * n, 0.0);
+        self.jy_node.resize(nodes * n * n, 0.0);
+        self.jp_node.resize(nodes * n * k, 0.0);
+        self.jy_mid.resize(n * n, 0.0);
+        self.jp_mid.resize(n * k, 0.0);
+        self.tmp.resize(4 * n * n.max(k).max(1), 0.0);
+    }
+}
+
+/// Size of the residual / unknown vector for `nodes` mesh nodes.
+pub fn system_size<P: BvpProblem + ?Sized>(problem: &P, nodes: usize) -> usize {
+    nodes * (problem.n_states() + problem.n_params())
+}
+
+/// Evaluate the collocation residual in ABD row order (left BCs, then per interval `n`
+/// collocation rows and `k` zero parameter rows, then right BCs). Fills `ws.f`, `ws.ymid`,
+/// `ws.fmid`. Returns `false` if any value is not finite.
+pub fn residual<P: BvpProblem + ?Sized>(
+    problem: &P,
+    x: &[f64],
+    y: &[f64],
+    p: &[f64],
+    ws: &mut Workspace,
+    out: &mut [f64],
+) -> bool {
+    let n = problem.n_states();
+    let k = problem.n_params();
+    let m = n + k;
+    let na = problem.n_left();
+    let nodes = x.len();
+    ws.ensure(nodes, n, k);
+    for i in 0..nodes {
+        problem.rhs(x[i], &y[i * n..(i + 1) * n], p, &mut ws.f[i * n..(i + 1) * n]);
+    }
+    problem.bc_left(&y[..n], p, &mut out[..na]);
+    for i in 0..nodes - 1 {
+        let h = x[i + 1] - x[i];
+        let yi = &y[i * n..(i + 1) * n];
+        let yj = &y[(i + 1) * n..(i + 2) * n];
+        let fi = &ws.f[i * n..(i + 1) * n];
+        let fj = &ws.f[(i + 1) * n..(i + 2) * n];
+        let ym = &mut ws.ymid[i * n..(i + 1) * n];
+        for c in 0..n {
+            ym[c] = 0.5 * (yi[c] + yj[c]) - 0.125 * h * (fj[c] - fi[c]);
+        }
+        let fm = &mut ws.fmid[i * n..(i + 1) * n];
+        problem.rhs(x[i] + 0.5 * h, ym, p, fm);
+        let r = &mut out[na + i * m..na + i * m + m];
+        for c in 0..n {
+            r[c] = yj[c] - yi[c] - h / 6.0 * (fi[c] + 4.0 * fm[c] + fj[c]);
+        }
+        r[n..].fill(0.0);
+    }
+    let off = na + (nodes - 1) * m;
+    problem.bc_right(&y[(nodes - 1) * n..], p, &mut out[off..]);
+    out.iter().all(|v| v.is_finite())
+}
+
+/// Assemble the Newton matrix at `(y, p)`. Requires `ws.f`, `ws.ymid` from [`residual`] at
+/// the same point.
+pub fn jacobian<P: BvpProblem + ?Sized>(
+    problem: &P,
+    x: &[f64],
+    y: &[f64],
+    p: &[f64],
+    ws: &mut Workspace,
+) -> AbdMatrix {
+    let n = problem.n_states();
+    let k = problem.n_params();
+    let m = n + k;
+    let na = problem.n_left();
+    let nodes = x.len();
+    ws.ensure(nodes, n, k);
+    let mut a = AbdMatrix::zeros(m, na, nodes);
+
+    // Boundary rows.
+    {
+        let mut gy = vec![0.0; na * n];
+        let mut gp = vec![0.0; na * k];
+        problem.bc_left_jacobian(&y[..n], p, &mut gy, &mut gp);
+        for r in 0..na {
+            a.top[r * m..r * m + n].copy_from_slice(&gy[r * n..(r + 1) * n]);
+            a.top[r * m + n..(r + 1) * m].copy_from_slice(&gp[r * k..(r + 1) * k]);
+        }
+        let nb = m - na;
+        let mut gy = vec![0.0; nb * n];
+        let mut gp = vec![0.0; nb * k];
+        problem.bc_right_jacobian(&y[(nodes - 1) * n..], p, &mut gy, &mut gp);
+        for r in 0..nb {
+            a.bot[r * m..r * m + n].copy_from_slice(&gy[r * n..(r + 1) * n]);
+            a.bot[r * m + n..(r + 1) * m].copy_from_slice(&gp[r * k..(r + 1) * k]);
+        }
+    }
+
+    for i in 0..nodes {
+        let jy = &mut ws.jy_node[i * n * n..(i + 1) * n * n];
+        let jp = &mut ws.jp_node[i * n * k..(i + 1) * n * k];
+        jy.fill(0.0);
+        jp.fill(0.0);
+        problem.rhs_jacobian(x[i], &y[i * n..(i + 1) * n], p, jy, jp);
+    }
+
+    // dym_dyi = I/2 + h/8 Ji ; dym_dyj = I/2 − h/8 Jj ; dym_dp = −h/8 (Fp_j − Fp_i)
+    let (t_left, rest) = ws.tmp.split_at_mut(n * n);
+    let (t_right, rest) = rest.split_at_mut(n * n);
+    let t_p = &mut rest[..n * k];
+    for i in 0..nodes - 1 {
+        let h = x[i + 1] - x[i];
+        let ji = &ws.jy_node[i * n * n..(i + 1) * n * n];
+        let jj = &ws.jy_node[(i + 1) * n * n..(i + 2) * n * n];
+        let pi = &ws.jp_node[i * n * k..(i + 1) * n * k];
+        let pj = &ws.jp_node[(i + 1) * n * k..(i + 2) * n * k];
+        ws.jy_mid.fill(0.0);
+        ws.jp_mid.fill(0.0);
+        problem.rhs_jacobian(
+            x[i] + 0.5 * h,
+            &ws.ymid[i * n..(i + 1) * n],
+            p,
+            &mut ws.jy_mid,
+            &mut ws.jp_mid,
+        );
+        let jm = &ws.jy_mid;
+        let pm = &ws.jp_mid;
+        // t_left = Jm (I/2 + h/8 Ji), t_right = Jm (I/2 − h/8 Jj), t_p = Jm dym_dp
+        for r in 0..n {
+            for c in 0..n {
+                let mut sl = 0.5 * jm[r * n + c];
+                let mut sr = sl;
+                for l in 0..n {
+                    let v = jm[r * n + l];
+                    if v != 0.0 {
+                        sl += v * 0.125 * h * ji[l * n + c];
+                        sr -= v * 0.125 * h * jj[l * n + c];
+                    }
+                }
+                t_left[r * n + c] = sl;
+                t_right[r * n + c] = sr;
+            }
+            for c in 0..k {
+                let mut s = 0.0;
+                for l in 0..n {
+                    s += jm[r * n + l] * (-0.125 * h) * (pj[l * k + c] - pi[l * k + c]);
+                }
+                t_p[r * k + c] = s;
+            }
+        }
+        let blk = a.block_mut(i);
+        let w = 2 * m;
+        let c6 = h / 6.0;
+        for r in 0..n {
+            for c in 0..n {
+                blk[r * w + c] = -c6 * (ji[r * n + c] + 4.0 * t_left[r * n + c]);
+                blk[r * w + m + c] = -c6 * (jj[r * n + c] + 4.0 * t_right[r * n + c]);
+            }
+            blk[r * w + r] -= 1.0;
+            blk[r * w + m + r] += 1.0;
+            for c in 0..k {
+                blk[r * w + n + c] =
+                    -c6 * (pi[r * k + c] + 4.0 * (pm[r * k + c] + t_p[r * k + c]) + pj[r * k + c]);
+            }
+        }
+        for r in 0..k {
+            blk[(n + r) * w + n + r] = -1.0;
+            blk[(n + r) * w + m + n + r] = 1.0;
+        }
+    }
+    a
+}
+
+/// `∂F/∂q` of the collocation system with respect to one datum `q`, in ABD row order.
+/// Requires `ws.f`, `ws.ymid` from [`residual`] at the same point.
+pub fn data_derivative<P: BvpProblem + ?Sized, D: DataDerivative + ?Sized>(
+    problem: &P,
+    d: &D,
+    x: &[f64],
+    y: &[f64],
+    p: &[f64],
+    ws: &mut Workspace,
+) -> Vec<f64> {
+    let n = problem.n_states();
+    let k = problem.n_params();
+    let m = n + k;
+    let na = problem.n_left();
+    let nodes = x.len();
+    let mut out = vec![0.0; nodes * m];
+    d.bc_left_dq(&y[..n], p, &mut out[..na]);
+    let mut fq = vec![0.0; nodes * n];
+    for i in 0..nodes {
+        d.rhs_dq(x[i], &y[i * n..(i + 1) * n], p, &mut fq[i * n..(i + 1) * n]);
+    }
+    let mut jy = vec![0.0; n * n];
+    let mut jp = vec![0.0; n * k];
+    let mut fqm = vec![0.0; n];
+    for i in 0..nodes - 1 {
+        let h = x[i + 1] - x[i];
+        let ym = &ws.ymid[i * n..(i + 1) * n];
+        let xm = x[i] + 0.5 * h;
+        jy.fill(0.0);
+        jp.fill(0.0);
+        problem.rhs_jacobian(xm, ym, p, &mut jy, &mut jp);
+        fqm.fill(0.0);
+        d.rhs_dq(xm, ym, p, &mut fqm);
+        let fi = &fq[i * n..(i + 1) * n];
+        let fj = &fq[(i + 1) * n..(i + 2) * n];
+        let r = &mut out[na + i * m..na + i * m + n];
+        for row in 0..n {
+            // d ym/dq = −h/8 (fq_j − fq_i)
+            let mut jm_dym = 0.0;
+            for l in 0..n {
+                jm_dym += jy[row * n + l] * (-0.125 * h) * (fj[l] - fi[l]);
+            }
+            r[row] = -h / 6.0 * (fi[row] + 4.0 * (fqm[row] + jm_dym) + fj[row]);
+        }
+    }
+    let off = na + (nodes - 1) * m;
+    d.bc_right_dq(&y[(nodes - 1) * n..], p, &mut out[off..]);
+    out
+}
+
+/// Cubic Hermite interpolation of `(y, f)` on interval `i` at relative position `t ∈ [0, 1]`:
+/// writes the value into `val` and the derivative into `der`.
+pub fn hermite(
+    x: &[f64],
+    y: &[f64],
+    f: &[f64],
+    n: usize,
+    i: usize,
+    t: f64,
+    val: &mut [f64],
+    der: &mut [f64],
+) {
+    let h = x[i + 1] - x[i];
+    let t2 = t * t;
+    let t3 = t2 * t;
+    let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
+    let h10 = t3 - 2.0 * t2 + t;
+    let h01 = -2.0 * t3 + 3.0 * t2;
+    let h11 = t3 - t2;
+    let d00 = (6.0 * t2 - 6.0 * t) / h;
+    let d10 = 3.0 * t2 - 4.0 * t + 1.0;
+    let d11 = 3.0 * t2 - 2.0 * t;
+    for c in 0..n {
+        let yi = y[i * n + c];
+        let yj = y[(i + 1) * n + c];
+        let fi = f[i * n + c];
+        let fj = f[(i + 1) * n + c];
+        val[c] = h00 * yi + h10 * h * fi + h01 * yj + h11 * h * fj;
+        der[c] = d00 * (yi - yj) + d10 * fi + d11 * fj;
+    }
+}
+
+/// RMS of the relative ODE residual `(S' − f(s, S)) / (1 + |f|)` of the cubic interpolant on
+/// each interval, by 5-point Lobatto quadrature (as scipy's `solve_bvp`). `colres` holds the
+/// collocation residual from [`residual`] (ABD row order) at the same point.
+pub fn rms_residuals<P: BvpProblem + ?Sized>(
+    problem: &P,
+    x: &[f64],
+    y: &[f64],
+    p: &[f64],
+    ws: &Workspace,
+    colres: &[f64],
+) -> Vec<f64> {
+    let n = problem.n_states();
+    let m = n + problem.n_params();
+    let na = problem.n_left();
+    let nodes = x.len();
+    let mut out = Vec::with_capacity(nodes - 1);
+    let mut v = vec![0.0; n];
+    let mut d = vec![0.0; n];
+    let mut fv = vec![0.0; n];
+    let s = 0.5 * (3.0f64 / 7.0).sqrt();
+    for i in 0..nodes - 1 {
+        let h = x[i + 1] - x[i];
+        let mut rmid = 0.0;
+        for c in 0..n {
+            let r = 1.5 * colres[na + i * m + c] / h / (1.0 + ws.fmid[i * n + c].abs());
+            rmid += r * r;
+        }
+        let mut rs = [0.0; 2];
+        for (j, t) in [0.5 - s, 0.5 + s].into_iter().enumerate() {
+            hermite(x, y, &ws.f, n, i, t, &mut v, &mut d);
+            problem.rhs(x[i] + t * h, &v, p, &mut fv);
+            for c in 0..n {
+                let r = (d[c] - fv[c]) / (1.0 + fv[c].abs());
+                rs[j] += r * r;
+            }
+        }
+        out.push((0.5 * (32.0 / 45.0 * rmid + 49.0 / 90.0 * (rs[0] + rs[1]))).sqrt());
+    }
+    out
+}

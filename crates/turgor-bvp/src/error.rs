@@ -1,0 +1,23 @@
+//! Error types of the boundary-value solver.
+
+use thiserror::Error;
+
+/// Why a solve did not produce a solution.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum BvpError {
+    /// The Newton matrix has a zero or non-finite pivot (at the given unknown index).
+    #[error("singular Newton matrix (zero or non-finite pivot at unknown {row})")]
+    Singular { row: usize },
+    /// Newton's method did not converge.
+    #[error("Newton iteration did not converge after {iterations} iterations (last step norm {step_norm:.3e})")]
+    NewtonFailed { iterations: usize, step_norm: f64 },
+    /// The residual became NaN or infinite.
+    #[error("residual is not finite (NaN or infinite state)")]
+    NonFinite,
+    /// Mesh refinement would exceed the node budget.
+    #[error("mesh refinement needs more than {max_nodes} nodes (max relative residual {residual:.3e})")]
+    TooManyNodes { max_nodes: usize, residual: f64 },
+    /// The problem or the initial guess is malformed.
+    #[error("invalid input: {0}")]
+    Invalid(String),
+}

@@ -1,0 +1,636 @@
+//! The solver: damped Newton on the collocation equations, residual-controlled mesh
+//! refinement, uniform bisection for global error estimates, and exact sensitivities.
+
+use crate::abd::AbdLu;
+use crate::collocation::{self, Workspace};
+use crate::error::BvpError;
+use crate::problem::{BvpProblem, DataDerivative};
+
+/// Options of [`solve`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverOptions {
+    /// Target for the RMS relative ODE residual of the interpolant on every interval.
+    pub tol: f64,
+    /// Node budget.
+    pub max_nodes: usize,
+    /// Newton stops when the weighted max-norm of the correction falls below this.
+    pub newton_tol: f64,
+    /// Newton iterations per mesh before giving up.
+    pub max_newton_iterations: usize,
+    /// Rounds of mesh refinement before giving up.
+    pub max_refinements: usize,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        Self {
+            tol: 1e-6,
+            max_nodes: 50_000,
+            newton_tol: 1e-10,
+            max_newton_iterations: 40,
+            max_refinements: 30,
+        }
+    }
+}
+
+/// A discrete solution: node values, parameters and the RHS at the nodes (which, with the
+/// node values, defines the C¹ cubic Hermite interpolant of the collocation solution).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solution {
+    /// Mesh nodes, strictly increasing.
+    pub x: Vec<f64>,
+    /// States, node-major: `y[i * n + j]`.
+    pub y: Vec<f64>,
+    /// Unknown parameters.
+    pub p: Vec<f64>,
+    /// `f(x_i, y_i, p)`, node-major.
+    pub f: Vec<f64>,
+    /// Number of states.
+    pub n: usize,
+    /// Largest RMS relative residual over the intervals (NaN if not computed).
+    pub max_residual: f64,
+    /// Newton iterations spent in the last solve (all meshes).
+    pub newton_iterations: usize,
+}
+
+impl Solution {
+    /// A guess (no `f` yet) from node values.
+    pub fn guess(x: Vec<f64>, y: Vec<f64>, p: Vec<f64>, n: usize) -> Result<Self, BvpError> {
+        if x.len() < 2 {
+            return Err(BvpError::Invalid("the mesh needs at least two nodes".into()));
+        }
+        if x.windows(2).any(|w| !(w[1] > w[0])) || x.iter().any(|v| !v.is_finite()) {
+            return Err(BvpError::Invalid("mesh nodes must be finite and strictly increasing".into()));
+        }
+        if y.len() != x.len() * n {
+            return Err(BvpError::Invalid(format!(
+                "guess has {} state values, expected {} nodes × {} states",
+                y.len(),
+                x.len(),
+                n
+            )));
+        }
+        let f = vec![0.0; y.len()];
+        Ok(Self { x, y, p, f, n, max_residual: f64::NAN, newton_iterations: 0 })
+    }
+
+    /// Number of mesh nodes.
+    pub fn nodes(&self) -> usize {
+        self.x.len()
+    }
+
+    /// States at node `i`.
+    pub fn node(&self, i: usize) -> &[f64] {
+        &self.y[i * self.n..(i + 1) * self.n]
+    }
+
+    /// Interval index containing `s` (clamped to the mesh).
+    fn interval(&self, s: f64) -> (usize, f64) {
+        let nodes = self.x.len();
+        let i = match self.x.binary_search_by(|v| v.partial_cmp(&s).unwrap_or(std::cmp::Ordering::Less)) {
+            Ok(i) => i.min(nodes - 2),
+            Err(i) => i.saturating_sub(1).min(nodes - 2),
+        };
+        let t = ((s - self.x[i]) / (self.x[i + 1] - self.x[i])).clamp(0.0, 1.0);
+        (i, t)
+    }
+
+    /// Value of the interpolant at `s` (clamped to the mesh).
+    pub fn eval(&self, s: f64) -> Vec<f64> {
+        let (i, t) = self.interval(s);
+        let mut v = vec![0.0; self.n];
+        let mut d = vec![0.0; self.n];
+        collocation::hermite(&self.x, &self.y, &self.f, self.n, i, t, &mut v, &mut d);
+        v
+    }
+
+    /// Interpolate this solution onto a new mesh (a guess for a solve there).
+    pub fn resample(&self, x: Vec<f64>) -> Solution {
+        let n = self.n;
+        let mut y = vec![0.0; x.len() * n];
+        let mut d = vec![0.0; n];
+        for (j, &s) in x.iter().enumerate() {
+            let (i, t) = self.interval(s);
+            collocation::hermite(&self.x, &self.y, &self.f, n, i, t, &mut y[j * n..(j + 1) * n], &mut d);
+        }
+        let f = vec![0.0; y.len()];
+        Solution { x, y, p: self.p.clone(), f, n, max_residual: f64::NAN, newton_iterations: 0 }
+    }
+
+    /// The mesh with every interval bisected.
+    pub fn bisected_mesh(&self) -> Vec<f64> {
+        let mut x = Vec::with_capacity(2 * self.x.len() - 1);
+        for w in self.x.windows(2) {
+            x.push(w[0]);
+            x.push(0.5 * (w[0] + w[1]));
+        }
+        x.push(*self.x.last().expect("mesh is non-empty"));
+        x
+    }
+}
+
+/// Weights of the Newton norm: `1 / (1 + max |component|)` per state and parameter.
+fn weights(sol: &Solution, k: usize) -> Vec<f64> {
+    let n = sol.n;
+    let m = n + k;
+    let mut w = vec![0.0f64; m];
+    for i in 0..sol.nodes() {
+        for j in 0..n {
+            w[j] = w[j].max(sol.y[i * n + j].abs());
+        }
+    }
+    for j in 0..k {
+        w[n + j] = sol.p[j].abs();
+    }
+    w.iter().map(|v| 1.0 / (1.0 + v)).collect()
+}
+
+fn weighted_norm(delta: &[f64], w: &[f64]) -> f64 {
+    let m = w.len();
+    delta
+        .iter()
+        .enumerate()
+        .map(|(i, d)| (d * w[i % m]).abs())
+        .fold(0.0, f64::max)
+}
+
+fn apply_step(sol: &mut Solution, delta: &[f64], k: usize, scale: f64) {
+    let n = sol.n;
+    let m = n + k;
+    for i in 0..sol.nodes() {
+        for j in 0..n {
+            sol.y[i * n + j] += scale * delta[i * m + j];
+        }
+    }
+    for j in 0..k {
+        sol.p[j] += scale * delta[n + j];
+    }
+}
+
+/// Damped Newton on a fixed mesh. On success `sol` holds the converged solution (with `f`
+/// filled) and the collocation residual is returned along with the workspace.
+pub fn newton<P: BvpProblem + ?Sized>(
+    problem: &P,
+    sol: &mut Solution,
+    opts: &SolverOptions,
+) -> Result<(Workspace, Vec<f64>, usize), BvpError> {
+    let n = problem.n_states();
+    let k = problem.n_params();
+    if sol.n != n || sol.p.len() != k {
+        return Err(BvpError::Invalid(format!(
+            "guess has {} states and {} parameters, the problem {} and {}",
+            sol.n,
+            sol.p.len(),
+            n,
+            k
+        )));
+    }
+    let size = collocation::system_size(problem, sol.nodes());
+    let mut ws = Workspace::default();
+    let mut res = vec![0.0; size];
+    if !collocation::residual(problem, &sol.x, &sol.y, &sol.p, &mut ws, &mut res) {
+        return Err(BvpError::NonFinite);
+    }
+    let w = weights(sol, k);
+    let mut last = f64::INFINITY;
+    for it in 0..opts.max_newton_iterations {
+        let jac = collocation::jacobian(problem, &sol.x, &sol.y, &sol.p, &mut ws);
+        let lu = jac.factor()?;
+        let mut delta: Vec<f64> = res.iter().map(|v| -v).collect();
+        lu.solve_in_place(&mut delta);
+        let nrm = weighted_norm(&delta, &w);
+        if !nrm.is_finite() {
+            return Err(BvpError::NonFinite);
+        }
+        last = nrm;
+        if nrm < opts.newton_tol {
+            apply_step(sol, &delta, k, 1.0);
+            if !collocation::residual(problem, &sol.x, &sol.y, &sol.p, &mut ws, &mut res) {
+                return Err(BvpError::NonFinite);
+            }
+            sol.f.copy_from_slice(&ws.f);
+            return Ok((ws, res, it + 1));
+        }
+        // Damped step with the natural monotonicity test (Deuflhard): accept λ when the
+        // simplified Newton correction at the trial point shrinks enough.
+        let mut lambda = 1.0;
+        let base = sol.clone();
+        loop {
+            sol.y.copy_from_slice(&base.y);
+            sol.p.copy_from_slice(&base.p);
+            apply_step(sol, &delta, k, lambda);
+            let finite = collocation::residual(problem, &sol.x, &sol.y, &sol.p, &mut ws, &mut res);
+            if finite {
+                let mut simp: Vec<f64> = res.iter().map(|v| -v).collect();
+                lu.solve_in_place(&mut simp);
+                let ns = weighted_norm(&simp, &w);
+                if ns.is_finite() && ns <= (1.0 - 0.25 * lambda) * nrm {
+                    if lambda == 1.0 && ns < opts.newton_tol {
+                        // Converged: take the free simplified-Newton correction too.
+                        apply_step(sol, &simp, k, 1.0);
+                        if !collocation::residual(problem, &sol.x, &sol.y, &sol.p, &mut ws, &mut res) {
+                            return Err(BvpError::NonFinite);
+                        }
+                        sol.f.copy_from_slice(&ws.f);
+                        return Ok((ws, res, it + 1));
+                    }
+                    break;
+                }
+            }
+            lambda *= 0.5;
+            if lambda < 1.0 / 256.0 {
+                *sol = base;
+                return Err(BvpError::NewtonFailed { iterations: it + 1, step_norm: nrm });
+            }
+        }
+    }
+    Err(BvpError::NewtonFailed { iterations: opts.max_newton_iterations, step_norm: last })
+}
+
+/// Insert nodes where the residual exceeds `tol`: one where it is below `100 tol`, two
+/// otherwise (scipy's rule).
+fn refine_mesh(x: &[f64], rms: &[f64], tol: f64) -> Vec<f64> {
+    let mut out = Vec::with_capacity(x.len() * 2);
+    for i in 0..x.len() - 1 {
+        out.push(x[i]);
+        let h = x[i + 1] - x[i];
+        if rms[i] > 100.0 * tol {
+            out.push(x[i] + h / 3.0);
+            out.push(x[i] + 2.0 * h / 3.0);
+        } else if rms[i] > tol {
+            out.push(x[i] + 0.5 * h);
+        }
+    }
+    out.push(*x.last().expect("mesh is non-empty"));
+    out
+}
+
+/// Solve the BVP from a guess: Newton on the current mesh, then refine where the residual is
+/// above `opts.tol`, until it is below everywhere.
+pub fn solve<P: BvpProblem + ?Sized>(
+    problem: &P,
+    guess: Solution,
+    opts: &SolverOptions,
+) -> Result<Solution, BvpError> {
+    let mut sol = guess;
+    let mut total_iters = 0;
+    for _round in 0..=opts.max_refinements {
+        let (ws, res, iters) = newton(problem, &mut sol, opts)?;
+        total_iters += iters;
+        let rms = collocation::rms_residuals(problem, &sol.x, &sol.y, &sol.p, &ws, &res);
+        let worst = rms.iter().copied().fold(0.0, f64::max);
+        sol.max_residual = worst;
+        sol.newton_iterations = total_iters;
+        if worst <= opts.tol {
+            return Ok(sol);
+        }
+        let x = refine_mesh(&sol.x, &rms, opts.tol);
+        if x.len() > opts.max_nodes {
+            return Err(BvpError::TooManyNodes { max_nodes: opts.max_nodes, residual: worst });
+        }
+        sol = sol.resample(x);
+    }
+    Err(BvpError::TooManyNodes { max_nodes: sol.nodes(), residual: sol.max_residual })
+}
+
+/// Solve on a fixed mesh (no refinement): used for the bisected-mesh error estimate.
+pub fn solve_fixed_mesh<P: BvpProblem + ?Sized>(
+    problem: &P,
+    guess: Solution,
+    opts: &SolverOptions,
+) -> Result<Solution, BvpError> {
+    let mut sol = guess;
+    let (ws, res, iters) = newton(problem, &mut sol, opts)?;
+    let rms = collocation::rms_residuals(problem, &sol.x, &sol.y, &sol.p, &ws, &res);
+    sol.max_residual = rms.iter().copied().fold(0.0, f64::max);
+    sol.newton_iterations = iters;
+    Ok(sol)
+}
+
+/// The derivative of a discrete solution with respect to a datum: node values (node-major)
+/// and parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sensitivity {
+    /// `dy_i/dq`, node-major.
+    pub dy: Vec<f64>,
+    /// `dp/dq`.
+    pub dp: Vec<f64>,
+}
+
+/// A converged solution's factored Newton matrix, for exact derivatives of the discrete
+/// solution with respect to the problem's data (implicit-function theorem: `J dZ/dq = −∂F/∂q`).
+pub struct Linearization<'a, P: BvpProblem + ?Sized> {
+    problem: &'a P,
+    sol: &'a Solution,
+    ws: Workspace,
+    lu: AbdLu,
+}
+
+impl<'a, P: BvpProblem + ?Sized> Linearization<'a, P> {
+    /// Factor the Newton matrix at `sol` (a converged solution of `problem`).
+    pub fn new(problem: &'a P, sol: &'a Solution) -> Result<Self, BvpError> {
+        let mut ws = Workspace::default();
+        let mut res = vec![0.0; collocation::system_size(problem, sol.nodes())];
+        if !collocation::residual(problem, &sol.x, &sol.y, &sol.p, &mut ws, &mut res) {
+            return Err(BvpError::NonFinite);
+        }
+        let lu = collocation::jacobian(problem, &sol.x, &sol.y, &sol.p, &mut ws).factor()?;
+        Ok(Self { problem, sol, ws, lu })
+    }
+
+    /// `dZ/dq` for one datum.
+    pub fn sensitivity<D: DataDerivative + ?Sized>(&mut self, d: &D) -> Sensitivity {
+        let n = self.problem.n_states();
+        let k = self.problem.n_params();
+        let m = n + k;
+        let mut rhs =
+            collocation::data_derivative(self.problem, d, &self.sol.x, &self.sol.y, &self.sol.p, &mut self.ws);
+        rhs.iter_mut().for_each(|v| *v = -*v);
+        self.lu.solve_in_place(&mut rhs);
+        let nodes = self.sol.nodes();
+        let mut dy = vec![0.0; nodes * n];
+        for i in 0..nodes {
+            dy[i * n..(i + 1) * n].copy_from_slice(&rhs[i * m..i * m + n]);
+        }
+        Sensitivity { dy, dp: rhs[n..m].to_vec() }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::problem::check_jacobians;
+
+    fn uniform(a: f64, b: f64, nodes: usize) -> Vec<f64> {
+        (0..nodes).map(|i| a + (b - a) * i as f64 / (nodes - 1) as f64).collect()
+    }
+
+    /// Bratu: y'' + λ eʸ = 0, y(0) = y(1) = 0.
+    struct Bratu {
+        lambda: f64,
+    }
+    impl BvpProblem for Bratu {
+        fn n_states(&self) -> usize {
+            2
+        }
+        fn n_params(&self) -> usize {
+            0
+        }
+        fn n_left(&self) -> usize {
+            1
+        }
+        fn rhs(&self, _s: f64, y: &[f64], _p: &[f64], f: &mut [f64]) {
+            f[0] = y[1];
+            f[1] = -self.lambda * y[0].exp();
+        }
+        fn rhs_jacobian(&self, _s: f64, y: &[f64], _p: &[f64], j: &mut [f64], _jp: &mut [f64]) {
+            j[1] = 1.0;
+            j[2] = -self.lambda * y[0].exp();
+        }
+        fn bc_left(&self, ya: &[f64], _p: &[f64], g: &mut [f64]) {
+            g[0] = ya[0];
+        }
+        fn bc_left_jacobian(&self, _ya: &[f64], _p: &[f64], gy: &mut [f64], _gp: &mut [f64]) {
+            gy[0] = 1.0;
+        }
+        fn bc_right(&self, yb: &[f64], _p: &[f64], g: &mut [f64]) {
+            g[0] = yb[0];
+        }
+        fn bc_right_jacobian(&self, _yb: &[f64], _p: &[f64], gy: &mut [f64], _gp: &mut [f64]) {
+            gy[0] = 1.0;
+        }
+    }
+    struct BratuDlambda;
+    impl DataDerivative for BratuDlambda {
+        fn rhs_dq(&self, _s: f64, y: &[f64], _p: &[f64], out: &mut [f64]) {
+            out[1] = -y[0].exp();
+        }
+        fn bc_left_dq(&self, _ya: &[f64], _p: &[f64], _out: &mut [f64]) {}
+        fn bc_right_dq(&self, _yb: &[f64], _p: &[f64], _out: &mut [f64]) {}
+    }
+
+    /// Lower-branch Bratu solution for λ = 1: y = −2 ln[cosh((x − ½)ϑ/2) / cosh(ϑ/4)],
+    /// ϑ = √(2λ) cosh(ϑ/4).
+    fn bratu_exact(x: f64) -> f64 {
+        let mut th: f64 = 1.0;
+        for _ in 0..200 {
+            th = (2.0f64).sqrt() * (th / 4.0).cosh();
+        }
+        -2.0 * (((x - 0.5) * th / 2.0).cosh() / (th / 4.0).cosh()).ln()
+    }
+
+    /// Eigenvalue problem with an unknown parameter: y'' = −p y, y(0) = 0, y'(0) = 1,
+    /// y(1) = 0. First mode: p = π², y = sin(πx)/π.
+    struct Eigen;
+    impl BvpProblem for Eigen {
+        fn n_states(&self) -> usize {
+            2
+        }
+        fn n_params(&self) -> usize {
+            1
+        }
+        fn n_left(&self) -> usize {
+            2
+        }
+        fn rhs(&self, _s: f64, y: &[f64], p: &[f64], f: &mut [f64]) {
+            f[0] = y[1];
+            f[1] = -p[0] * y[0];
+        }
+        fn rhs_jacobian(&self, _s: f64, y: &[f64], p: &[f64], j: &mut [f64], jp: &mut [f64]) {
+            j[1] = 1.0;
+            j[2] = -p[0];
+            jp[1] = -y[0];
+        }
+        fn bc_left(&self, ya: &[f64], _p: &[f64], g: &mut [f64]) {
+            g[0] = ya[0];
+            g[1] = ya[1] - 1.0;
+        }
+        fn bc_left_jacobian(&self, _ya: &[f64], _p: &[f64], gy: &mut [f64], _gp: &mut [f64]) {
+            gy[0] = 1.0;
+            gy[3] = 1.0;
+        }
+        fn bc_right(&self, yb: &[f64], _p: &[f64], g: &mut [f64]) {
+            g[0] = yb[0];
+        }
+        fn bc_right_jacobian(&self, _yb: &[f64], _p: &[f64], gy: &mut [f64], _gp: &mut [f64]) {
+            gy[0] = 1.0;
+        }
+    }
+
+    /// Boundary layer: ε y'' = y, y(0) = 1, y(1) = 0; y = sinh((1 − x)/√ε) / sinh(1/√ε).
+    struct Layer {
+        eps: f64,
+    }
+    impl BvpProblem for Layer {
+        fn n_states(&self) -> usize {
+            2
+        }
+        fn n_params(&self) -> usize {
+            0
+        }
+        fn n_left(&self) -> usize {
+            1
+        }
+        fn rhs(&self, _s: f64, y: &[f64], _p: &[f64], f: &mut [f64]) {
+            f[0] = y[1];
+            f[1] = y[0] / self.eps;
+        }
+        fn rhs_jacobian(&self, _s: f64, _y: &[f64], _p: &[f64], j: &mut [f64], _jp: &mut [f64]) {
+            j[1] = 1.0;
+            j[2] = 1.0 / self.eps;
+        }
+        fn bc_left(&self, ya: &[f64], _p: &[f64], g: &mut [f64]) {
+            g[0] = ya[0] - 1.0;
+        }
+        fn bc_left_jacobian(&self, _ya: &[f64], _p: &[f64], gy: &mut [f64], _gp: &mut [f64]) {
+            gy[0] = 1.0;
+        }
+        fn bc_right(&self, yb: &[f64], _p: &[f64], g: &mut [f64]) {
+            g[0] = yb[0];
+        }
+        fn bc_right_jacobian(&self, _yb: &[f64], _p: &[f64], gy: &mut [f64], _gp: &mut [f64]) {
+            gy[0] = 1.0;
+        }
+    }
+    struct LayerDeps {
+        eps: f64,
+    }
+    impl DataDerivative for LayerDeps {
+        fn rhs_dq(&self, _s: f64, y: &[f64], _p: &[f64], out: &mut [f64]) {
+            out[1] = -y[0] / (self.eps * self.eps);
+        }
+        fn bc_left_dq(&self, _ya: &[f64], _p: &[f64], _out: &mut [f64]) {}
+        fn bc_right_dq(&self, _yb: &[f64], _p: &[f64], _out: &mut [f64]) {}
+    }
+    fn layer_exact(eps: f64, x: f64) -> f64 {
+        // Written with exponentials to avoid overflow for small ε.
+        let r = 1.0 / eps.sqrt();
+        ((-r * x).exp() - (-r * (2.0 - x)).exp()) / (1.0 - (-2.0 * r).exp())
+    }
+
+    fn max_error(sol: &Solution, exact: impl Fn(f64) -> f64) -> f64 {
+        (0..=400)
+            .map(|i| {
+                let s = sol.x[0] + (sol.x[sol.nodes() - 1] - sol.x[0]) * i as f64 / 400.0;
+                (sol.eval(s)[0] - exact(s)).abs()
+            })
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn jacobians_of_test_problems_are_right() {
+        assert!(check_jacobians(&Bratu { lambda: 1.3 }, 0.2, &[0.3, -0.4], &[]) < 1e-7);
+        assert!(check_jacobians(&Eigen, 0.2, &[0.3, -0.4], &[9.0]) < 1e-7);
+    }
+
+    #[test]
+    fn nonlinear_bratu_matches_exact_solution() {
+        let x = uniform(0.0, 1.0, 5);
+        let guess = Solution::guess(x, vec![0.0; 10], vec![], 2).unwrap();
+        let opts = SolverOptions { tol: 1e-9, ..Default::default() };
+        let sol = solve(&Bratu { lambda: 1.0 }, guess, &opts).unwrap();
+        let err = max_error(&sol, bratu_exact);
+        assert!(err < 1e-9, "error {err:e} with {} nodes", sol.nodes());
+    }
+
+    #[test]
+    fn unknown_parameter_eigenvalue() {
+        let x = uniform(0.0, 1.0, 6);
+        let y: Vec<f64> = x.iter().flat_map(|&s| [s * (1.0 - s), 1.0 - 2.0 * s]).collect();
+        let guess = Solution::guess(x, y, vec![8.0], 2).unwrap();
+        let opts = SolverOptions { tol: 1e-10, ..Default::default() };
+        let sol = solve(&Eigen, guess, &opts).unwrap();
+        let pi2 = std::f64::consts::PI.powi(2);
+        assert!((sol.p[0] - pi2).abs() < 1e-8 * pi2, "p = {}", sol.p[0]);
+        let err = max_error(&sol, |s| (std::f64::consts::PI * s).sin() / std::f64::consts::PI);
+        assert!(err < 1e-9, "error {err:e}");
+    }
+
+    #[test]
+    fn boundary_layer_is_resolved_by_refinement() {
+        let eps = 1e-6;
+        let x = uniform(0.0, 1.0, 11);
+        let guess = Solution::guess(x, vec![0.0; 22], vec![], 2).unwrap();
+        let opts = SolverOptions { tol: 1e-7, ..Default::default() };
+        let sol = solve(&Layer { eps }, guess, &opts).unwrap();
+        let err = max_error(&sol, |s| layer_exact(eps, s));
+        assert!(err < 1e-6, "error {err:e} with {} nodes", sol.nodes());
+        // The refinement concentrates nodes in the layer (width √ε = 1e-3; beyond 30 widths
+        // the solution is below 1e-13).
+        let in_layer = sol.x.iter().filter(|&&s| s < 0.03).count();
+        assert!(in_layer * 4 > 3 * sol.nodes(), "{in_layer} of {} nodes in the layer", sol.nodes());
+    }
+
+    #[test]
+    fn fourth_order_convergence_on_uniform_meshes() {
+        let errs: Vec<f64> = [11usize, 21, 41]
+            .iter()
+            .map(|&nodes| {
+                let x = uniform(0.0, 1.0, nodes);
+                let guess = Solution::guess(x, vec![0.0; 2 * nodes], vec![], 2).unwrap();
+                let sol = solve_fixed_mesh(&Bratu { lambda: 1.0 }, guess, &SolverOptions::default()).unwrap();
+                (0..nodes).map(|i| (sol.y[2 * i] - bratu_exact(sol.x[i])).abs()).fold(0.0, f64::max)
+            })
+            .collect();
+        for w in errs.windows(2) {
+            let order = (w[0] / w[1]).log2();
+            assert!((3.7..4.5).contains(&order), "observed order {order} from {errs:?}");
+        }
+    }
+
+    #[test]
+    fn sensitivity_matches_exact_derivative() {
+        let eps = 1e-2;
+        let x = uniform(0.0, 1.0, 41);
+        let guess = Solution::guess(x, vec![0.0; 82], vec![], 2).unwrap();
+        let opts = SolverOptions { tol: 1e-10, ..Default::default() };
+        let sol = solve(&Layer { eps }, guess, &opts).unwrap();
+        let problem = Layer { eps };
+        let mut lin = Linearization::new(&problem, &sol).unwrap();
+        let sens = lin.sensitivity(&LayerDeps { eps });
+        // d/dε of the exact solution by a central difference of the closed form.
+        let h = 1e-6 * eps;
+        for i in (0..sol.nodes()).step_by(5) {
+            let s = sol.x[i];
+            let exact = (layer_exact(eps + h, s) - layer_exact(eps - h, s)) / (2.0 * h);
+            assert!((sens.dy[2 * i] - exact).abs() < 1e-5 * (1.0 + exact.abs()), "at s={s}");
+        }
+    }
+
+    #[test]
+    fn bad_guesses_are_rejected() {
+        assert!(Solution::guess(vec![0.0], vec![0.0, 0.0], vec![], 2).is_err());
+        assert!(Solution::guess(vec![0.0, 0.0, 1.0], vec![0.0; 6], vec![], 2).is_err());
+        assert!(Solution::guess(vec![0.0, 1.0], vec![0.0; 3], vec![], 2).is_err());
+        let g = Solution::guess(vec![0.0, 1.0], vec![0.0; 4], vec![1.0], 2).unwrap();
+        assert!(matches!(solve(&Bratu { lambda: 1.0 }, g, &SolverOptions::default()), Err(BvpError::Invalid(_))));
+    }
+
+    #[test]
+    fn continuation_follows_bratu_branch() {
+        use crate::continuation::{continuation, ContinuationOptions, Family};
+        struct F;
+        impl Family for F {
+            type Problem = Bratu;
+            type Derivative = BratuDlambda;
+            fn problem(&self, lambda: f64) -> Bratu {
+                Bratu { lambda }
+            }
+            fn derivative(&self, _lambda: f64) -> BratuDlambda {
+                BratuDlambda
+            }
+        }
+        let x = uniform(0.0, 1.0, 11);
+        let start = solve(&Bratu { lambda: 0.0 }, Solution::guess(x, vec![0.0; 22], vec![], 2).unwrap(), &SolverOptions::default()).unwrap();
+        let opts = ContinuationOptions { initial_step: 0.5, ..Default::default() };
+        let mut seen = vec![];
+        let end = continuation(&F, start, 0.0, &[1.0, 3.0], &opts, |i, l, s, _p| {
+            seen.push((i, l, s.eval(0.5)[0]));
+            Ok::<(), ()>(())
+        })
+        .unwrap();
+        assert_eq!(seen.len(), 2);
+        assert!((seen[0].2 - bratu_exact(0.5)).abs() < 1e-6);
+        assert!(end.eval(0.5)[0] > seen[0].2);
+    }
+}
