@@ -1,1 +1,29 @@
+//! # turgor
+//!
+//! Mechanics of pressurized cellular sheets: the two-dimensional cell of Chandler et al.,
+//! "Mechanics of pressurized cellular sheets" (the paper), closed as in `MODEL.md`.
+//!
+//! * [`walls`]: the cell in physical units ([`SurfaceWall`], [`LateralWall`], [`Cell`], [`Load`]);
+//! * [`model`]: the dimensionless boundary-value problem (paper eqs. 1–5, MODEL.md §1–3);
+//! * [`flaccid`]: the closed-form flaccid state, where continuation starts;
+//! * [`solve`](mod@solve): continuation in pressure and moment, error estimates, `B_eff`;
+//! * [`equilibrium`]: outputs (area, strain, curvature, shapes);
+//! * [`asymptotics`]: the paper's closed-form limits;
+//! * [`units`], [`config`]: parsing physical quantities and TOML cell descriptions.
+//!
+//! The numerical machinery (collocation, Newton, continuation) is the separate crate
+//! [`turgor_bvp`], which knows nothing about cells.
 
+pub mod asymptotics;
+pub mod config;
+pub mod equilibrium;
+pub mod error;
+pub mod flaccid;
+pub mod model;
+pub mod solve;
+pub mod units;
+pub mod walls;
+
+pub use error::{ConvergenceError, Error, InputError};
+pub use solve::{solve, sweep_pressures, Equilibrium, SolveOptions};
+pub use walls::{Cell, LateralWall, Load, SurfaceWall};

@@ -1,0 +1,82 @@
+//! Closed-form limits of the symmetric cell (paper §II, MODEL.md §6).
+
+use std::f64::consts::{FRAC_PI_2, PI};
+
+/// `Θ_max`, the clamping angle whose flaccid cell is circular and of maximal area:
+/// the root of `sin Θ = 𝒜 (π/2 − Θ)` in `[0, π/2]` (paper eq. 7).
+pub fn theta_max(aspect: f64) -> f64 {
+    // g(Θ) = sin Θ − 𝒜(π/2 − Θ) is increasing on [0, π/2], g(0) < 0 < g(π/2) for 𝒜 > 0.
+    let g = |t: f64| t.sin() - aspect * (FRAC_PI_2 - t);
+    let (mut lo, mut hi) = (0.0, FRAC_PI_2);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if g(mid) > 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Flaccid width `ŵ₀ = sin θ₀ / θ₀`, `θ₀ = π/2 − Θ` (circular arcs, MODEL.md §6).
+pub fn flaccid_width(theta: f64) -> f64 {
+    crate::flaccid::sinc(FRAC_PI_2 - theta)
+}
+
+/// Flaccid area `Â₀ = ŵ₀ + (2θ₀ − sin 2θ₀)/(4 θ₀² 𝒜)`: the rectangle between the lateral walls
+/// plus two circular segments of angle `2θ₀` and radius `L/(2θ₀)`.
+pub fn flaccid_area(theta: f64, aspect: f64) -> f64 {
+    let t0 = FRAC_PI_2 - theta;
+    let segment = if t0.abs() < 1e-3 {
+        // (2u − sin 2u)/(4u²) = (2/3) u − (2/15) u³ + …
+        2.0 / 3.0 * t0 - 2.0 / 15.0 * t0.powi(3)
+    } else {
+        (2.0 * t0 - (2.0 * t0).sin()) / (4.0 * t0 * t0)
+    };
+    flaccid_width(theta) + segment / aspect
+}
+
+/// Flaccid bending modulus at `Θ = 0`: `B̂_eff⁰ = 4π(π² + 4/𝒜)ℬ / (π⁴ℬ + π² − 8)` (paper §II.C).
+pub fn flaccid_bending_modulus_theta0(aspect: f64, bending: f64) -> f64 {
+    4.0 * PI * (PI * PI + 4.0 / aspect) * bending / (PI.powi(4) * bending + PI * PI - 8.0)
+}
+
+/// Turgid bending modulus, paper eq. (8): `B_eff ≈ 2 R₀³ t₀ w₀ p / (2 R₀ w₀ − L t₀)`,
+/// `R₀ = (w₀² + t₀²)^{1/2}/2`, from the numerical `w₀`, `t₀` (any consistent units; `L` the
+/// relaxed surface-wall length).
+pub fn turgid_bending_modulus(w0: f64, t0: f64, length: f64, pressure: f64) -> f64 {
+    let r0 = 0.5 * (w0 * w0 + t0 * t0).sqrt();
+    2.0 * r0.powi(3) * t0 * w0 * pressure / (2.0 * r0 * w0 - length * t0)
+}
+
+/// Turgid `B̂_eff` of a symmetric cell from `ŵ₀`, `t̂₀` (dimensionless, `t̂₀ = t₀/(𝒜L)`).
+pub fn turgid_bending_modulus_hat(w0_hat: f64, t0_hat: f64, aspect: f64, pressure_hat: f64) -> f64 {
+    let b = turgid_bending_modulus(w0_hat, t0_hat * aspect, 1.0, pressure_hat);
+    b / (0.5 * aspect * aspect)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn theta_max_for_half_aspect() {
+        let t = theta_max(0.5);
+        assert!((t.sin() - 0.5 * (FRAC_PI_2 - t)).abs() < 1e-14);
+        assert!((t - 0.54).abs() < 0.005, "Θ_max = {t}"); // paper: ≈ 0.54
+    }
+
+    #[test]
+    fn flaccid_area_limits() {
+        assert!((flaccid_area(FRAC_PI_2, 0.5) - 1.0).abs() < 1e-15);
+        // Continuity of the series branch.
+        let a = flaccid_area(FRAC_PI_2 - 1.001e-3, 0.5);
+        let b = flaccid_area(FRAC_PI_2 - 0.999e-3, 0.5);
+        assert!((a - b).abs() < 1e-5);
+        // Θ = 0: two half-discs of radius L/π on a rectangle of width 2L/π.
+        let aspect = 0.5;
+        let exact = (2.0 / PI * aspect + PI * (1.0 / PI).powi(2)) / aspect;
+        assert!((flaccid_area(0.0, aspect) - exact).abs() < 1e-14);
+    }
+}

@@ -1,0 +1,99 @@
+//! Error types: bad input (named parameter, value, valid range) and failed solves.
+
+use thiserror::Error;
+
+/// A parameter outside its valid range, or malformed input.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum InputError {
+    /// A numeric parameter outside its valid range.
+    #[error("invalid {parameter} = {value}: must be {range}")]
+    OutOfRange {
+        /// The parameter's name as the user wrote it (e.g. `top.E`, `--aspect`).
+        parameter: String,
+        /// The value given.
+        value: String,
+        /// The valid range, in words.
+        range: String,
+    },
+    /// A value that could not be parsed.
+    #[error("cannot parse {parameter} = {value:?}: {reason}")]
+    Parse {
+        /// The parameter's name.
+        parameter: String,
+        /// The text given.
+        value: String,
+        /// What was expected.
+        reason: String,
+    },
+    /// A configuration problem (unknown or missing key, unreadable file).
+    #[error("{0}")]
+    Config(String),
+}
+
+impl InputError {
+    /// Shorthand for [`InputError::OutOfRange`].
+    pub fn range(parameter: impl Into<String>, value: f64, range: impl Into<String>) -> Self {
+        InputError::OutOfRange { parameter: parameter.into(), value: format!("{value}"), range: range.into() }
+    }
+}
+
+/// Check that `value` is finite and strictly positive.
+pub fn require_positive(parameter: &str, value: f64) -> Result<f64, InputError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(InputError::range(parameter, value, "a finite number > 0"))
+    }
+}
+
+/// Check that `value` is finite and non-negative.
+pub fn require_non_negative(parameter: &str, value: f64) -> Result<f64, InputError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(InputError::range(parameter, value, "a finite number ≥ 0"))
+    }
+}
+
+/// Check that `value` is finite.
+pub fn require_finite(parameter: &str, value: f64) -> Result<f64, InputError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(InputError::range(parameter, value, "a finite number"))
+    }
+}
+
+/// The solver could not follow the equilibrium branch to the requested load.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error(
+    "no converged equilibrium beyond {what} = {reached:.6e} (target {target:.6e}; last step {step:.3e}, \
+     residual {residual:.2e}): {cause}. Try: {suggestion}"
+)]
+pub struct ConvergenceError {
+    /// Which load was being continued (`pressure` or `moment`, dimensionless).
+    pub what: &'static str,
+    /// The last value with a converged solution.
+    pub reached: f64,
+    /// The value asked for.
+    pub target: f64,
+    /// The last continuation step.
+    pub step: f64,
+    /// The RMS residual of the last converged solution.
+    pub residual: f64,
+    /// The solver's reason.
+    pub cause: String,
+    /// What to try.
+    pub suggestion: String,
+}
+
+/// Any failure of a turgor computation.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum Error {
+    /// Bad input.
+    #[error(transparent)]
+    Input(#[from] InputError),
+    /// Non-convergence.
+    #[error(transparent)]
+    Convergence(#[from] ConvergenceError),
+}

@@ -1,0 +1,438 @@
+//! The cell as a boundary-value problem (MODEL.md §1–3), in dimensionless form.
+//!
+//! Lengths are scaled by the mean surface-wall length `L̄`, forces (per unit depth) by the
+//! mean surface-wall stretching modulus `Ȳ = (Y₊ + Y₋)/2`; for the symmetric cell these are
+//! the paper's `L` and `Y` (paper eq. 6). Each surface wall's half, `S ∈ [0, L_σ/2]`, is mapped
+//! to `s ∈ [0, 1]` (`S = s L_σ/2`), so both walls share one mesh.
+//!
+//! States (`n = 8`): `[x₊, z₊, θ₊, m₊, x₋, z₋, θ₋, m₋]`, with `m = B θ'` the bending moment.
+//! Parameters (`k = 3`): `[w, φ, t]`. The wall–lateral-wall forces are eliminated with the
+//! closing relations of MODEL.md §3:
+//!
+//! ```text
+//!   N_σ = σ p (w/2 + σ (t/2) sin φ)                       (no shear at the midpoint)
+//!   T₊ + T₋ = p t cos φ                                   (horizontal balance)
+//!   μ = (t/2) [p w sin φ + cos φ (T₊ − T₋)]               (moment balance)
+//!   ⇒ T_σ = ½ [p t cos φ + σ (2μ/t − p w sin φ)/cos φ]
+//! ```
+//!
+//! Equations per wall (paper eqs. 2–4, MODEL.md §2), `' = d/dS`:
+//!
+//! ```text
+//!   x' = α cos θ,  z' = α sin θ,  θ' = m/B,  m' = α [T sin θ − N cos θ + σ p (x cos θ + z sin θ)]
+//!   α  = 1 + [T cos θ + N sin θ + σ p (z cos θ − x sin θ)] / Y
+//! ```
+//!
+//! Boundary conditions (paper eq. 5): left `x = z = 0`, `θ = σ(π/2 − Θ_σ) + φ` for each wall
+//! (6 rows); right `θ₊ = θ₋ = 0`, `x_σ = w/2 + σ (t/2) sin φ`, and the lateral wall's Hooke
+//! law `t = L_L (1 + T̃/Y_L)`, `T̃ = p w/(2 cos φ) − μ tan φ / t` (paper eq. 1; 5 rows).
+
+use crate::walls::{Cell, Load};
+use std::f64::consts::FRAC_PI_2;
+use turgor_bvp::{BvpProblem, DataDerivative};
+
+/// Number of ODE states.
+pub const N_STATES: usize = 8;
+/// Number of unknown parameters `[w, φ, t]`.
+pub const N_PARAMS: usize = 3;
+/// Index of `w` in the parameter vector.
+pub const W: usize = 0;
+/// Index of `φ`.
+pub const PHI: usize = 1;
+/// Index of `t`.
+pub const T: usize = 2;
+
+/// One surface wall in dimensionless form.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallParams {
+    /// `σ`: +1 top, −1 bottom.
+    pub sigma: f64,
+    /// Half length `c = L_σ / (2 L̄)` (the `ds → dS` factor).
+    pub half_length: f64,
+    /// `Y_σ / Ȳ`.
+    pub stretching: f64,
+    /// `B_σ / (Ȳ L̄²)`.
+    pub bending: f64,
+    /// Clamping angle `Θ_σ`.
+    pub clamp_angle: f64,
+}
+
+impl WallParams {
+    /// Clamp inclination at zero `φ`: `σ (π/2 − Θ_σ)`.
+    pub fn clamp_inclination(&self) -> f64 {
+        self.sigma * (FRAC_PI_2 - self.clamp_angle)
+    }
+}
+
+/// The dimensionless cell problem at one load.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CellModel {
+    /// Top (index 0) and bottom (index 1) walls.
+    pub walls: [WallParams; 2],
+    /// `L_L / L̄`.
+    pub lateral_length: f64,
+    /// `Y_L / Ȳ`.
+    pub lateral_stretching: f64,
+    /// `p L̄ / Ȳ`.
+    pub pressure: f64,
+    /// `μ / (Ȳ L̄)`.
+    pub moment: f64,
+}
+
+/// Wall forces `T_σ`, `N_σ` and their derivatives with respect to `[w, φ, t]`, `p`, `μ`.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Forces {
+    /// `T_σ` (index 0 top, 1 bottom).
+    pub t: [f64; 2],
+    /// `N_σ`.
+    pub n: [f64; 2],
+    /// `∂T_σ/∂[w, φ, t]`.
+    pub dt: [[f64; 3]; 2],
+    /// `∂N_σ/∂[w, φ, t]`.
+    pub dn: [[f64; 3]; 2],
+    /// `∂T_σ/∂p`.
+    pub dt_dp: [f64; 2],
+    /// `∂N_σ/∂p`.
+    pub dn_dp: [f64; 2],
+    /// `∂T_σ/∂μ`.
+    pub dt_dmu: [f64; 2],
+}
+
+impl CellModel {
+    /// The dimensionless model of a (validated) cell under a load.
+    pub fn new(cell: &Cell, load: &Load) -> Self {
+        let lref = cell.mean_length();
+        let yref = cell.mean_stretching_modulus();
+        let wall = |w: &crate::walls::SurfaceWall, sigma: f64| WallParams {
+            sigma,
+            half_length: 0.5 * w.length / lref,
+            stretching: w.stretching_modulus() / yref,
+            bending: w.bending_modulus() / (yref * lref * lref),
+            clamp_angle: w.clamp_angle,
+        };
+        Self {
+            walls: [wall(&cell.top, 1.0), wall(&cell.bottom, -1.0)],
+            lateral_length: cell.lateral.length / lref,
+            lateral_stretching: cell.lateral.stretching_modulus() / yref,
+            pressure: load.pressure * lref / yref,
+            moment: load.moment / (yref * lref),
+        }
+    }
+
+    /// The same model at another dimensionless pressure.
+    pub fn with_pressure(mut self, pressure: f64) -> Self {
+        self.pressure = pressure;
+        self
+    }
+
+    /// The same model at another dimensionless moment.
+    pub fn with_moment(mut self, moment: f64) -> Self {
+        self.moment = moment;
+        self
+    }
+
+    /// Forces from the closing relations (MODEL.md §3) at parameters `[w, φ, t]`.
+    pub fn forces(&self, params: &[f64]) -> Forces {
+        let (w, phi, t) = (params[W], params[PHI], params[T]);
+        let p = self.pressure;
+        let mu = self.moment;
+        let (sp, cp) = phi.sin_cos();
+        let mut f = Forces::default();
+        for (i, sigma) in [1.0, -1.0].into_iter().enumerate() {
+            // N_σ = σ p w/2 + p (t/2) sin φ
+            f.n[i] = sigma * p * w / 2.0 + p * t / 2.0 * sp;
+            f.dn[i] = [sigma * p / 2.0, p * t / 2.0 * cp, p / 2.0 * sp];
+            f.dn_dp[i] = sigma * w / 2.0 + t / 2.0 * sp;
+            // T_σ = ½ [p t cos φ + σ (2μ/t − p w sin φ)/cos φ]
+            let d = 2.0 * mu / t - p * w * sp;
+            f.t[i] = 0.5 * (p * t * cp + sigma * d / cp);
+            f.dt[i] = [
+                -0.5 * sigma * p * sp / cp,
+                0.5 * (-p * t * sp + sigma * (d * sp / (cp * cp) - p * w / cp)),
+                0.5 * (p * cp - sigma * 2.0 * mu / (t * t * cp)),
+            ];
+            f.dt_dp[i] = 0.5 * (t * cp - sigma * w * sp / cp);
+            f.dt_dmu[i] = sigma / (t * cp);
+        }
+        f
+    }
+
+    /// Lateral-wall tension `T̃ = p w/(2 cos φ) − μ tan φ / t` (paper eq. 1).
+    pub fn lateral_tension(&self, params: &[f64]) -> f64 {
+        let (w, phi, t) = (params[W], params[PHI], params[T]);
+        self.pressure * w / (2.0 * phi.cos()) - self.moment * phi.tan() / t
+    }
+}
+
+/// Local quantities of one wall at one point: `Q = Y(α − 1)` and `G` (the bracket of the
+/// moment equation), with their values reused by the RHS and the Jacobian.
+struct WallPoint {
+    st: f64,
+    ct: f64,
+    q: f64,
+    g: f64,
+    alpha: f64,
+}
+
+fn wall_point(wp: &WallParams, p: f64, tt: f64, nn: f64, y: &[f64]) -> WallPoint {
+    let (x, z, th) = (y[0], y[1], y[2]);
+    let (st, ct) = th.sin_cos();
+    let sp = wp.sigma * p;
+    let q = tt * ct + nn * st + sp * (z * ct - x * st);
+    let g = tt * st - nn * ct + sp * (x * ct + z * st);
+    WallPoint { st, ct, q, g, alpha: 1.0 + q / wp.stretching }
+}
+
+/// Axial stretch `α` of a wall at a state (MODEL.md §2).
+pub fn stretch(model: &CellModel, wall: usize, y_wall: &[f64], forces: &Forces) -> f64 {
+    let wp = &model.walls[wall];
+    wall_point(wp, model.pressure, forces.t[wall], forces.n[wall], y_wall).alpha
+}
+
+/// Derivatives of one wall's RHS with respect to its loads: `∂f/∂T`, `∂f/∂N` and the direct
+/// `∂f/∂p` (at fixed `T`, `N`).
+fn wall_load_derivatives(wp: &WallParams, pt: &WallPoint, y: &[f64]) -> ([f64; 4], [f64; 4], [f64; 4]) {
+    let c = wp.half_length;
+    let (x, z) = (y[0], y[1]);
+    let inv_y = 1.0 / wp.stretching;
+    let block = |dq: f64, dg: f64| {
+        let da = dq * inv_y;
+        [c * da * pt.ct, c * da * pt.st, 0.0, c * (da * pt.g + pt.alpha * dg)]
+    };
+    let d_t = block(pt.ct, pt.st);
+    let d_n = block(pt.st, -pt.ct);
+    let d_p = block(
+        wp.sigma * (z * pt.ct - x * pt.st),
+        wp.sigma * (x * pt.ct + z * pt.st),
+    );
+    (d_t, d_n, d_p)
+}
+
+impl BvpProblem for CellModel {
+    fn n_states(&self) -> usize {
+        N_STATES
+    }
+    fn n_params(&self) -> usize {
+        N_PARAMS
+    }
+    fn n_left(&self) -> usize {
+        6
+    }
+
+    fn rhs(&self, _s: f64, y: &[f64], p: &[f64], f: &mut [f64]) {
+        let forces = self.forces(p);
+        for i in 0..2 {
+            let wp = &self.walls[i];
+            let yw = &y[4 * i..4 * i + 4];
+            let pt = wall_point(wp, self.pressure, forces.t[i], forces.n[i], yw);
+            let c = wp.half_length;
+            let out = &mut f[4 * i..4 * i + 4];
+            out[0] = c * pt.alpha * pt.ct;
+            out[1] = c * pt.alpha * pt.st;
+            out[2] = c * yw[3] / wp.bending;
+            out[3] = c * pt.alpha * pt.g;
+        }
+    }
+
+    fn rhs_jacobian(&self, _s: f64, y: &[f64], p: &[f64], dfdy: &mut [f64], dfdp: &mut [f64]) {
+        let forces = self.forces(p);
+        let n = N_STATES;
+        for i in 0..2 {
+            let wp = &self.walls[i];
+            let yw = &y[4 * i..4 * i + 4];
+            let pt = wall_point(wp, self.pressure, forces.t[i], forces.n[i], yw);
+            let c = wp.half_length;
+            let sp = wp.sigma * self.pressure;
+            let inv_y = 1.0 / wp.stretching;
+            // ∂Q/∂(x, z, θ) = (−σp sin θ, σp cos θ, −G); ∂G/∂(x, z, θ) = (σp cos θ, σp sin θ, Q)
+            let dq = [-sp * pt.st, sp * pt.ct, -pt.g];
+            let dg = [sp * pt.ct, sp * pt.st, pt.q];
+            let o = 4 * i;
+            for j in 0..3 {
+                let da = dq[j] * inv_y;
+                dfdy[o * n + o + j] = c * da * pt.ct;
+                dfdy[(o + 1) * n + o + j] = c * da * pt.st;
+                dfdy[(o + 3) * n + o + j] = c * (da * pt.g + pt.alpha * dg[j]);
+            }
+            // the explicit θ-dependence of cos θ, sin θ
+            dfdy[o * n + o + 2] -= c * pt.alpha * pt.st;
+            dfdy[(o + 1) * n + o + 2] += c * pt.alpha * pt.ct;
+            dfdy[(o + 2) * n + o + 3] = c / wp.bending;
+            let (d_t, d_n, _) = wall_load_derivatives(wp, &pt, yw);
+            for r in 0..4 {
+                for j in 0..3 {
+                    dfdp[(o + r) * N_PARAMS + j] = d_t[r] * forces.dt[i][j] + d_n[r] * forces.dn[i][j];
+                }
+            }
+        }
+    }
+
+    fn bc_left(&self, ya: &[f64], p: &[f64], g: &mut [f64]) {
+        for i in 0..2 {
+            g[3 * i] = ya[4 * i];
+            g[3 * i + 1] = ya[4 * i + 1];
+            g[3 * i + 2] = ya[4 * i + 2] - self.walls[i].clamp_inclination() - p[PHI];
+        }
+    }
+
+    fn bc_left_jacobian(&self, _ya: &[f64], _p: &[f64], dgdy: &mut [f64], dgdp: &mut [f64]) {
+        for i in 0..2 {
+            for j in 0..3 {
+                dgdy[(3 * i + j) * N_STATES + 4 * i + j] = 1.0;
+            }
+            dgdp[(3 * i + 2) * N_PARAMS + PHI] = -1.0;
+        }
+    }
+
+    fn bc_right(&self, yb: &[f64], p: &[f64], g: &mut [f64]) {
+        let (w, phi, t) = (p[W], p[PHI], p[T]);
+        g[0] = yb[2];
+        g[1] = yb[6];
+        g[2] = yb[0] - w / 2.0 - t / 2.0 * phi.sin();
+        g[3] = yb[4] - w / 2.0 + t / 2.0 * phi.sin();
+        let a = self.lateral_length;
+        g[4] = t - a * (1.0 + self.lateral_tension(p) / self.lateral_stretching);
+    }
+
+    fn bc_right_jacobian(&self, _yb: &[f64], p: &[f64], dgdy: &mut [f64], dgdp: &mut [f64]) {
+        let (w, phi, t) = (p[W], p[PHI], p[T]);
+        let (sp, cp) = phi.sin_cos();
+        let k = N_PARAMS;
+        dgdy[2] = 1.0;
+        dgdy[N_STATES + 6] = 1.0;
+        dgdy[2 * N_STATES] = 1.0;
+        dgdy[3 * N_STATES + 4] = 1.0;
+        dgdp[2 * k + W] = -0.5;
+        dgdp[2 * k + PHI] = -t / 2.0 * cp;
+        dgdp[2 * k + T] = -sp / 2.0;
+        dgdp[3 * k + W] = -0.5;
+        dgdp[3 * k + PHI] = t / 2.0 * cp;
+        dgdp[3 * k + T] = sp / 2.0;
+        let r = self.lateral_length / self.lateral_stretching;
+        let (pr, mu) = (self.pressure, self.moment);
+        dgdp[4 * k + W] = -r * pr / (2.0 * cp);
+        dgdp[4 * k + PHI] = -r * (pr * w * sp / (2.0 * cp * cp) - mu / (t * cp * cp));
+        dgdp[4 * k + T] = 1.0 - r * mu * sp / (cp * t * t);
+    }
+}
+
+/// Which datum of the cell model a [`ModelDerivative`] differentiates with respect to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Datum {
+    /// The dimensionless pressure `p L̄/Ȳ`.
+    Pressure,
+    /// The dimensionless moment `μ/(Ȳ L̄)`.
+    Moment,
+}
+
+/// `∂(cell problem)/∂(datum)`, for continuation tangents and exact sensitivities.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModelDerivative {
+    /// The model at which to differentiate.
+    pub model: CellModel,
+    /// With respect to what.
+    pub datum: Datum,
+}
+
+impl DataDerivative for ModelDerivative {
+    fn rhs_dq(&self, _s: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
+        let m = &self.model;
+        let forces = m.forces(p);
+        for i in 0..2 {
+            let wp = &m.walls[i];
+            let yw = &y[4 * i..4 * i + 4];
+            let pt = wall_point(wp, m.pressure, forces.t[i], forces.n[i], yw);
+            let (d_t, d_n, d_p) = wall_load_derivatives(wp, &pt, yw);
+            for r in 0..4 {
+                out[4 * i + r] = match self.datum {
+                    Datum::Pressure => d_p[r] + d_t[r] * forces.dt_dp[i] + d_n[r] * forces.dn_dp[i],
+                    Datum::Moment => d_t[r] * forces.dt_dmu[i],
+                };
+            }
+        }
+    }
+
+    fn bc_left_dq(&self, _ya: &[f64], _p: &[f64], _out: &mut [f64]) {}
+
+    fn bc_right_dq(&self, _yb: &[f64], p: &[f64], out: &mut [f64]) {
+        let m = &self.model;
+        let (w, phi, t) = (p[W], p[PHI], p[T]);
+        let r = m.lateral_length / m.lateral_stretching;
+        out[4] = match self.datum {
+            Datum::Pressure => -r * w / (2.0 * phi.cos()),
+            Datum::Moment => r * phi.tan() / t,
+        };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::walls::{LateralWall, SurfaceWall};
+    use turgor_bvp::check_jacobians;
+
+    fn asymmetric_model() -> CellModel {
+        let top = SurfaceWall { youngs_modulus: 2.0, thickness: 0.03, length: 1.2, clamp_angle: 0.4 };
+        let bottom = SurfaceWall { youngs_modulus: 1.0, thickness: 0.05, length: 0.9, clamp_angle: 1.1 };
+        let lateral = LateralWall { youngs_modulus: 1.5, thickness: 0.04, length: 0.6 };
+        CellModel::new(&Cell::new(top, bottom, lateral).unwrap(), &Load { pressure: 0.02, moment: 0.003 })
+    }
+
+    #[test]
+    fn analytic_jacobians_match_finite_differences() {
+        let m = asymmetric_model();
+        let y = [0.1, 0.05, 0.7, -0.002, 0.2, -0.03, -0.4, 0.001];
+        let p = [0.8, 0.12, 0.55];
+        let worst = check_jacobians(&m, 0.3, &y, &p);
+        assert!(worst < 1e-7, "worst discrepancy {worst:e}");
+    }
+
+    #[test]
+    fn data_derivatives_match_finite_differences() {
+        let m = asymmetric_model();
+        let y = [0.1, 0.05, 0.7, -0.002, 0.2, -0.03, -0.4, 0.001];
+        let p = [0.8, 0.12, 0.55];
+        for datum in [Datum::Pressure, Datum::Moment] {
+            let d = ModelDerivative { model: m, datum };
+            let h = 1e-6;
+            let (mp, mm) = match datum {
+                Datum::Pressure => (m.with_pressure(m.pressure + h), m.with_pressure(m.pressure - h)),
+                Datum::Moment => (m.with_moment(m.moment + h), m.with_moment(m.moment - h)),
+            };
+            let mut an = [0.0; 8];
+            d.rhs_dq(0.3, &y, &p, &mut an);
+            let (mut fp, mut fm) = ([0.0; 8], [0.0; 8]);
+            mp.rhs(0.3, &y, &p, &mut fp);
+            mm.rhs(0.3, &y, &p, &mut fm);
+            for r in 0..8 {
+                let fd = (fp[r] - fm[r]) / (2.0 * h);
+                assert!((an[r] - fd).abs() < 1e-7 * (1.0 + fd.abs()), "{datum:?} row {r}: {} vs {fd}", an[r]);
+            }
+            let mut an = [0.0; 5];
+            d.bc_right_dq(&y, &p, &mut an);
+            let (mut gp, mut gm) = ([0.0; 5], [0.0; 5]);
+            mp.bc_right(&y, &p, &mut gp);
+            mm.bc_right(&y, &p, &mut gm);
+            for r in 0..5 {
+                let fd = (gp[r] - gm[r]) / (2.0 * h);
+                assert!((an[r] - fd).abs() < 1e-7 * (1.0 + fd.abs()), "{datum:?} bc row {r}");
+            }
+        }
+    }
+
+    #[test]
+    fn closing_relations_hold() {
+        let m = asymmetric_model();
+        let p = [0.8, 0.12, 0.55];
+        let f = m.forces(&p);
+        let (w, phi, t) = (p[0], p[1], p[2]);
+        // Horizontal balance and moment balance (MODEL.md §3).
+        assert!((f.t[0] + f.t[1] - m.pressure * t * phi.cos()).abs() < 1e-15);
+        let mu = t / 2.0 * (m.pressure * w * phi.sin() + phi.cos() * (f.t[0] - f.t[1]));
+        assert!((mu - m.moment).abs() < 1e-15);
+        // T̃ = N₊ cos φ − T₊ sin φ = −N₋ cos φ + T₋ sin φ.
+        let tt = m.lateral_tension(&p);
+        assert!((f.n[0] * phi.cos() - f.t[0] * phi.sin() - tt).abs() < 1e-15);
+        assert!((-f.n[1] * phi.cos() + f.t[1] * phi.sin() - tt).abs() < 1e-15);
+    }
+}

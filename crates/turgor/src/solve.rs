@@ -1,0 +1,411 @@
+//! Solving the cell: continuation in pressure from the flaccid arcs (then in moment), the
+//! bisected-mesh error estimate, and the exact effective bending modulus.
+
+use crate::equilibrium::{scalars, shape, Scalars, Shape};
+use crate::error::{ConvergenceError, Error, InputError};
+use crate::flaccid::{flaccid_guess, flaccid_state};
+use crate::model::{CellModel, Datum, ModelDerivative, PHI, W};
+use crate::walls::{Cell, Load};
+use turgor_bvp::{
+    continuation, solve_fixed_mesh, ContinuationError, ContinuationOptions, Family, Linearization, Solution,
+    SolverOptions, StepScale,
+};
+
+/// Options of a solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolveOptions {
+    /// RMS relative residual target of the collocation solution on every interval. The
+    /// default, 1e-7, gives outputs with a relative error below 1e-9 on the paper's range
+    /// (see the convergence-study tests).
+    pub tol: f64,
+    /// Node budget of the mesh.
+    pub max_nodes: usize,
+    /// Nodes of the initial uniform mesh for the flaccid state.
+    pub initial_nodes: usize,
+}
+
+impl Default for SolveOptions {
+    fn default() -> Self {
+        Self { tol: 1e-7, max_nodes: 20_000, initial_nodes: 21 }
+    }
+}
+
+impl SolveOptions {
+    /// Check the options.
+    pub fn validate(&self) -> Result<(), InputError> {
+        if !(self.tol.is_finite() && self.tol >= 1e-13 && self.tol <= 1e-2) {
+            return Err(InputError::range("tol", self.tol, "in [1e-13, 1e-2]"));
+        }
+        if self.max_nodes < 10 || self.max_nodes > 10_000_000 {
+            return Err(InputError::range("max_nodes", self.max_nodes as f64, "in [10, 1e7]"));
+        }
+        if self.initial_nodes < 3 || self.initial_nodes > self.max_nodes {
+            return Err(InputError::range("initial_nodes", self.initial_nodes as f64, "in [3, max_nodes]"));
+        }
+        Ok(())
+    }
+
+    fn solver(&self) -> SolverOptions {
+        SolverOptions { tol: self.tol, max_nodes: self.max_nodes, ..SolverOptions::default() }
+    }
+}
+
+/// A converged equilibrium with its outputs (MODEL.md §5), dimensional and dimensionless.
+///
+/// Dimensionless outputs follow MODEL.md §4–5: `ŵ = w/L̄`, `t̂ = t/L_L`, `Â = area/(L_L L̄)`,
+/// `κ̂_eff = L_L κ_eff`, `B̂_eff = B_eff / (Y L_L²/2)` (symmetric cells only), where `L̄` is the
+/// mean surface-wall length (`L` for a symmetric cell).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Equilibrium {
+    /// The cell.
+    pub cell: Cell,
+    /// The load.
+    pub load: Load,
+    /// `𝒫 = p L̄ / Ȳ`.
+    pub pressure_hat: f64,
+    /// `μ̂ = μ / (Ȳ L_L)`.
+    pub moment_hat: f64,
+    /// Lateral-wall angle `φ` (rad).
+    pub phi: f64,
+    /// Cell width `w` (m).
+    pub w: f64,
+    /// Deformed lateral-wall length `t` (m).
+    pub t: f64,
+    /// Enclosed area per unit depth (m²).
+    pub area: f64,
+    /// `ŵ = w / L̄`.
+    pub w_hat: f64,
+    /// `t̂ = t / L_L`.
+    pub t_hat: f64,
+    /// `Â = area / (L_L L̄)`.
+    pub area_hat: f64,
+    /// `ε_max = max |α − 1|` over both surface walls.
+    pub strain_max: f64,
+    /// `κ_eff = 2 sin φ / w` (1/m), positive when the cell curves downwards.
+    pub kappa_eff: f64,
+    /// `κ̂_eff = L_L κ_eff`.
+    pub kappa_eff_hat: f64,
+    /// Effective bending modulus `B_eff = (dκ_eff/dμ)⁻¹` at `μ = 0` (N·m, per unit depth):
+    /// for a symmetric cell this is the paper's `lim μ w/(2φ)`. `None` at `μ ≠ 0`.
+    pub b_eff: Option<f64>,
+    /// `B̂_eff = B_eff / (Y L_L²/2)` for a symmetric cell at `μ = 0`.
+    pub b_eff_hat: Option<f64>,
+    /// Horizontal forces `T₊, T₋` between surface and lateral walls (N/m).
+    pub tension: [f64; 2],
+    /// Vertical forces `N₊, N₋` (N/m).
+    pub shear: [f64; 2],
+    /// Lateral-wall tension `T̃` (N/m).
+    pub lateral_tension: f64,
+    /// Estimated error of the outputs: the largest over `ŵ, t̂, Â, B̂_eff` (relative) and
+    /// `φ, κ̂_eff, ε_max` (absolute) of `|q_h − q_{h/2}|/15`, the Richardson estimate of the
+    /// error of the reported (bisected-mesh) values of this 4th-order method.
+    pub error_estimate: f64,
+    /// Mesh nodes of the reported solution.
+    pub nodes: usize,
+    model: CellModel,
+    solution: Solution,
+}
+
+impl Equilibrium {
+    /// The wall shapes (physical units, cell frame).
+    pub fn shape(&self) -> Shape {
+        shape(&self.model, &self.cell, &self.solution)
+    }
+
+    /// The discrete solution (dimensionless, see [`CellModel`]).
+    pub fn solution(&self) -> &Solution {
+        &self.solution
+    }
+
+    /// The dimensionless model solved.
+    pub fn model(&self) -> &CellModel {
+        &self.model
+    }
+
+    /// Scalar outputs as `(key, value)` pairs in a fixed order: the keys of the JSON and CSV
+    /// output. Optional outputs that are not defined are `None`.
+    pub fn record(&self) -> Vec<(&'static str, Option<f64>)> {
+        vec![
+            ("pressure", Some(self.pressure_hat)),
+            ("moment", Some(self.moment_hat)),
+            ("phi", Some(self.phi)),
+            ("t_hat", Some(self.t_hat)),
+            ("w_hat", Some(self.w_hat)),
+            ("area_hat", Some(self.area_hat)),
+            ("strain_max", Some(self.strain_max)),
+            ("kappa_eff_hat", Some(self.kappa_eff_hat)),
+            ("b_eff_hat", self.b_eff_hat),
+            ("error_estimate", Some(self.error_estimate)),
+            ("p", Some(self.load.pressure)),
+            ("mu", Some(self.load.moment)),
+            ("w", Some(self.w)),
+            ("t", Some(self.t)),
+            ("area", Some(self.area)),
+            ("kappa_eff", Some(self.kappa_eff)),
+            ("b_eff", self.b_eff),
+            ("tension_top", Some(self.tension[0])),
+            ("tension_bottom", Some(self.tension[1])),
+            ("shear_top", Some(self.shear[0])),
+            ("shear_bottom", Some(self.shear[1])),
+            ("lateral_tension", Some(self.lateral_tension)),
+            ("nodes", Some(self.nodes as f64)),
+        ]
+    }
+}
+
+/// One-parameter family of cell problems in a load datum.
+struct LoadFamily {
+    base: CellModel,
+    datum: Datum,
+}
+
+impl Family for LoadFamily {
+    type Problem = CellModel;
+    type Derivative = ModelDerivative;
+    fn problem(&self, lambda: f64) -> CellModel {
+        match self.datum {
+            Datum::Pressure => self.base.with_pressure(lambda),
+            Datum::Moment => self.base.with_moment(lambda),
+        }
+    }
+    fn derivative(&self, lambda: f64) -> ModelDerivative {
+        ModelDerivative { model: self.problem(lambda), datum: self.datum }
+    }
+}
+
+/// Dimensionless `B = (dκ/dμ)⁻¹` of a converged solution at `μ = 0`.
+fn bending_stiffness(model: &CellModel, sol: &Solution) -> Result<f64, turgor_bvp::BvpError> {
+    let mut lin = Linearization::new(model, sol)?;
+    let d = lin.sensitivity(&ModelDerivative { model: *model, datum: Datum::Moment });
+    let (w, phi) = (sol.p[W], sol.p[PHI]);
+    let dkappa = 2.0 * phi.cos() * d.dp[PHI] / w - 2.0 * phi.sin() * d.dp[W] / (w * w);
+    Ok(1.0 / dkappa)
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(f64::MIN_POSITIVE)
+}
+
+/// Build the outputs from the adapted solution `coarse`: re-solve on the bisected mesh, report
+/// the bisected-mesh values with the Richardson error estimate.
+fn evaluate(cell: &Cell, model: &CellModel, coarse: &Solution, opts: &SolveOptions) -> Result<Equilibrium, Error> {
+    let fail = |cause: turgor_bvp::BvpError| {
+        Error::Convergence(ConvergenceError {
+            what: "pressure",
+            reached: model.pressure,
+            target: model.pressure,
+            step: 0.0,
+            residual: coarse.max_residual,
+            cause: format!("the bisected-mesh re-solve failed: {cause}"),
+            suggestion: "tighten --tol so that the adapted mesh resolves the solution".into(),
+        })
+    };
+    let fine = solve_fixed_mesh(model, coarse.resample(coarse.bisected_mesh()), &opts.solver()).map_err(fail)?;
+    let sc: Scalars = scalars(model, coarse);
+    let sf: Scalars = scalars(model, &fine);
+    let (bc, bf) = if model.moment == 0.0 {
+        (Some(bending_stiffness(model, coarse).map_err(fail)?), Some(bending_stiffness(model, &fine).map_err(fail)?))
+    } else {
+        (None, None)
+    };
+    let a = model.lateral_length;
+    let mut err = [
+        rel(sc.w, sf.w),
+        rel(sc.t, sf.t),
+        rel(sc.area, sf.area),
+        (sc.phi - sf.phi).abs(),
+        a * (sc.kappa - sf.kappa).abs(),
+        (sc.strain_max - sf.strain_max).abs(),
+    ]
+    .into_iter()
+    .fold(0.0, f64::max);
+    if let (Some(c), Some(f)) = (bc, bf) {
+        err = err.max(rel(c, f));
+    }
+    let error_estimate = err / 15.0;
+
+    let lref = cell.mean_length();
+    let yref = cell.mean_stretching_modulus();
+    let ll = cell.lateral.length;
+    let forces = model.forces(&fine.p);
+    let b_eff = bf.map(|b| b * yref * lref * lref);
+    let b_eff_hat = if cell.is_symmetric() { b_eff.map(|b| b / cell.bending_modulus_scale()) } else { None };
+    let out = Equilibrium {
+        cell: *cell,
+        load: Load { pressure: model.pressure * yref / lref, moment: model.moment * yref * lref },
+        pressure_hat: model.pressure,
+        moment_hat: model.moment * lref / ll,
+        phi: sf.phi,
+        w: sf.w * lref,
+        t: sf.t * lref,
+        area: sf.area * lref * lref,
+        w_hat: sf.w,
+        t_hat: sf.t * lref / ll,
+        area_hat: sf.area * lref / ll,
+        strain_max: sf.strain_max,
+        kappa_eff: sf.kappa / lref,
+        kappa_eff_hat: sf.kappa * ll / lref,
+        b_eff,
+        b_eff_hat,
+        tension: [forces.t[0] * yref, forces.t[1] * yref],
+        shear: [forces.n[0] * yref, forces.n[1] * yref],
+        lateral_tension: model.lateral_tension(&fine.p) * yref,
+        error_estimate,
+        nodes: fine.nodes(),
+        model: *model,
+        solution: fine,
+    };
+    let finite = out.record().iter().all(|(_, v)| v.is_none_or(f64::is_finite));
+    if !finite {
+        return Err(fail(turgor_bvp::BvpError::NonFinite));
+    }
+    Ok(out)
+}
+
+fn suggestion(datum: Datum) -> String {
+    match datum {
+        Datum::Pressure => "a smaller target pressure, a larger node budget (--max-nodes) or a looser \
+                            tolerance (--tol); at 𝒫 ≳ 1 strains are large and the model's Hooke's law is doubtful"
+            .into(),
+        Datum::Moment => "a smaller moment: the branch may fold (snap-through) at this moment".into(),
+    }
+}
+
+fn convergence_error<E>(e: ContinuationError<E>, datum: Datum) -> Result<Error, E> {
+    match e {
+        ContinuationError::Callback(c) => Err(c),
+        ContinuationError::Failed(f) => Ok(Error::Convergence(ConvergenceError {
+            what: match datum {
+                Datum::Pressure => "pressure 𝒫",
+                Datum::Moment => "moment μ/(Ȳ L̄)",
+            },
+            reached: f.reached,
+            target: f.attempted,
+            step: f.step,
+            residual: f.residual,
+            cause: f.cause.to_string(),
+            suggestion: suggestion(datum),
+        })),
+    }
+}
+
+/// The converged discrete flaccid solution (`p = 0`, `μ = 0`).
+fn flaccid_solution(cell: &Cell, opts: &SolveOptions) -> Result<(CellModel, Solution), Error> {
+    let model = CellModel::new(cell, &Load::default());
+    let state = flaccid_state(&model).ok_or_else(|| {
+        InputError::Config(
+            "the flaccid cell does not close: no lateral-wall angle |φ| < π/2 fits these wall lengths and angles"
+                .into(),
+        )
+    })?;
+    let nodes = opts.initial_nodes;
+    let mesh: Vec<f64> = (0..nodes).map(|i| i as f64 / (nodes - 1) as f64).collect();
+    let guess = flaccid_guess(&model, &state, mesh);
+    let sol = turgor_bvp::solve(&model, guess, &opts.solver()).map_err(|cause| {
+        Error::Convergence(ConvergenceError {
+            what: "pressure 𝒫",
+            reached: 0.0,
+            target: 0.0,
+            step: 0.0,
+            residual: f64::NAN,
+            cause: cause.to_string(),
+            suggestion: "check the cell geometry".into(),
+        })
+    })?;
+    Ok((model, sol))
+}
+
+fn pressure_options(opts: &SolveOptions) -> ContinuationOptions {
+    ContinuationOptions {
+        scale: StepScale::Log { floor: 1e-6 },
+        initial_step: 0.5,
+        max_step: 1.0,
+        min_step: 1e-4,
+        max_newton_per_step: 12,
+        solver: opts.solver(),
+    }
+}
+
+fn moment_options(opts: &SolveOptions, target: f64) -> ContinuationOptions {
+    let m = target.abs();
+    ContinuationOptions {
+        scale: StepScale::Linear,
+        initial_step: m,
+        max_step: m,
+        min_step: m * 1e-5,
+        max_newton_per_step: 12,
+        solver: opts.solver(),
+    }
+}
+
+/// Continue from `(model at μ = 0, sol)` in moment to `moment` (dimensionless), if non-zero.
+fn apply_moment(model: &CellModel, sol: &Solution, moment: f64, opts: &SolveOptions) -> Result<(CellModel, Solution), Error> {
+    if moment == 0.0 {
+        return Ok((*model, sol.clone()));
+    }
+    let family = LoadFamily { base: *model, datum: Datum::Moment };
+    let end = continuation(&family, sol.clone(), 0.0, &[moment], &moment_options(opts, moment), |_, _, _, _| {
+        Ok::<(), Error>(())
+    })
+    .map_err(|e| convergence_error(e, Datum::Moment).unwrap_or_else(|c| c))?;
+    Ok((model.with_moment(moment), end))
+}
+
+/// Solve one equilibrium of `cell` under `load` (MODEL.md §1–3): continuation in pressure from
+/// the flaccid arcs, then in moment.
+///
+/// ```
+/// use turgor::{Cell, Load, solve, SolveOptions};
+/// let cell = Cell::symmetric(0.5, 1e-4, std::f64::consts::FRAC_PI_2).unwrap();
+/// let eq = solve(&cell, &Load { pressure: 0.0, moment: 0.0 }, &SolveOptions::default()).unwrap();
+/// assert!((eq.b_eff_hat.unwrap() - 1.0).abs() < 1e-8); // flaccid Θ = π/2: B̂_eff = 1
+/// ```
+pub fn solve(cell: &Cell, load: &Load, opts: &SolveOptions) -> Result<Equilibrium, Error> {
+    let mut rows = Vec::with_capacity(1);
+    sweep_pressures(cell, &[load.pressure], load.moment, opts, |eq| {
+        rows.push(eq);
+        Ok(())
+    })?;
+    Ok(rows.pop().expect("one pressure gives one row"))
+}
+
+/// Solve `cell` at each pressure of `pressures` (Pa, non-decreasing, ≥ 0) with moment `moment`
+/// (N), following one continuation path; `on_row` receives each equilibrium as it is found
+/// and may stop the sweep by returning an error.
+pub fn sweep_pressures(
+    cell: &Cell,
+    pressures: &[f64],
+    moment: f64,
+    opts: &SolveOptions,
+    mut on_row: impl FnMut(Equilibrium) -> Result<(), Error>,
+) -> Result<(), Error> {
+    cell.validate()?;
+    opts.validate()?;
+    for &p in pressures {
+        Load { pressure: p, moment }.validate()?;
+    }
+    if pressures.windows(2).any(|w| w[1] < w[0]) {
+        return Err(InputError::Config("sweep pressures must be non-decreasing".into()).into());
+    }
+    let (model0, flaccid) = flaccid_solution(cell, opts)?;
+    let moment_hat = moment / (cell.mean_stretching_modulus() * cell.mean_length());
+    let targets: Vec<f64> = pressures.iter().map(|&p| cell.pressure_hat(p)).collect();
+    let mut emit = |model: &CellModel, sol: &Solution| -> Result<(), Error> {
+        let (m, s) = apply_moment(model, sol, moment_hat, opts)?;
+        on_row(evaluate(cell, &m, &s, opts)?)
+    };
+    // Leading zero pressures are the flaccid state itself.
+    let zeros = targets.iter().take_while(|&&p| p == 0.0).count();
+    for _ in 0..zeros {
+        emit(&model0, &flaccid)?;
+    }
+    if zeros == targets.len() {
+        return Ok(());
+    }
+    let family = LoadFamily { base: model0, datum: Datum::Pressure };
+    continuation(&family, flaccid, 0.0, &targets[zeros..], &pressure_options(opts), |_, _, sol, problem| {
+        emit(problem, sol)
+    })
+    .map_err(|e| convergence_error(e, Datum::Pressure).unwrap_or_else(|c| c))?;
+    Ok(())
+}
