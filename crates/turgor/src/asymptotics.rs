@@ -29,8 +29,8 @@ pub fn flaccid_width(theta: f64) -> f64 {
 pub fn flaccid_area(theta: f64, aspect: f64) -> f64 {
     let t0 = FRAC_PI_2 - theta;
     let segment = if t0.abs() < 1e-3 {
-        // (2u − sin 2u)/(4u²) = (2/3) u − (2/15) u³ + …
-        2.0 / 3.0 * t0 - 2.0 / 15.0 * t0.powi(3)
+        // (2u − sin 2u)/(4u²) = u/3 − u³/15 + …
+        t0 / 3.0 - t0.powi(3) / 15.0
     } else {
         (2.0 * t0 - (2.0 * t0).sin()) / (4.0 * t0 * t0)
     };

@@ -148,7 +148,7 @@ impl CellModel {
             f.t[i] = 0.5 * (p * t * cp + sigma * d / cp);
             f.dt[i] = [
                 -0.5 * sigma * p * sp / cp,
-                0.5 * (-p * t * sp + sigma * (d * sp / (cp * cp) - p * w / cp)),
+                0.5 * (-p * t * sp + sigma * (d * sp / (cp * cp) - p * w)),
                 0.5 * (p * cp - sigma * 2.0 * mu / (t * t * cp)),
             ];
             f.dt_dp[i] = 0.5 * (t * cp - sigma * w * sp / cp);

@@ -1,0 +1,275 @@
+//! The values and limits of MODEL.md §6, the symmetries of the model, and a convergence study.
+
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, FRAC_PI_8};
+use turgor::asymptotics::{
+    flaccid_area, flaccid_bending_modulus_theta0, flaccid_width, theta_max, turgid_bending_modulus_hat,
+};
+use turgor::model::{PHI, T, W};
+use turgor::{solve, sweep_pressures, Cell, Equilibrium, LateralWall, Load, SolveOptions, SurfaceWall};
+
+fn sym(aspect: f64, bending: f64, theta: f64, p: f64, mu_hat: f64) -> Equilibrium {
+    let cell = Cell::symmetric(aspect, bending, theta).unwrap();
+    // μ = μ̂ Y 𝒜 L with Y = L = 1.
+    solve(&cell, &Load { pressure: p, moment: mu_hat * aspect }, &SolveOptions::default()).unwrap()
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+#[test]
+fn flaccid_cells_are_circular_arcs() {
+    for theta in [0.0, FRAC_PI_8, FRAC_PI_4, 1.2, FRAC_PI_2] {
+        let eq = sym(0.5, 1e-4, theta, 0.0, 0.0);
+        let sol = eq.solution();
+        let th0 = FRAC_PI_2 - theta;
+        assert!(eq.phi.abs() < 1e-15, "φ = {}", eq.phi);
+        assert!((eq.t_hat - 1.0).abs() < 1e-14, "t̂ = {}", eq.t_hat);
+        for i in 0..sol.nodes() {
+            let y = sol.node(i);
+            let s = sol.x[i];
+            // θ linear in S, constant moment m = B θ' = −ℬ θ₀/(1/2).
+            assert!((y[2] - th0 * (1.0 - s)).abs() < 1e-12);
+            assert!((y[6] + th0 * (1.0 - s)).abs() < 1e-12);
+            assert!((y[3] + 1e-4 * th0 / 0.5).abs() < 1e-15);
+        }
+        assert!(rel(eq.w_hat, flaccid_width(theta)) < 1e-9, "ŵ₀ {} vs {}", eq.w_hat, flaccid_width(theta));
+        assert!(rel(eq.area_hat, flaccid_area(theta, 0.5)) < 1e-9, "Â₀ {} vs {}", eq.area_hat, flaccid_area(theta, 0.5));
+        assert!(eq.strain_max == 0.0);
+    }
+}
+
+#[test]
+fn theta_max_separates_shrinking_from_expanding() {
+    let tm = theta_max(0.5);
+    assert!((tm - 0.54).abs() < 5e-3, "Θ_max = {tm}");
+    // The flaccid area is maximal at Θ_max (paper Fig. 2a inset).
+    let a0 = sym(0.5, 1e-4, tm, 0.0, 0.0).area_hat;
+    for d in [-0.02, 0.02] {
+        assert!(sym(0.5, 1e-4, tm + d, 0.0, 0.0).area_hat < a0);
+    }
+    // Small pressures: ŵ₀ decreases for Θ > Θ_max, increases for Θ < Θ_max, and is stationary
+    // at Θ_max but for wall stretching (regimes ①–③ of Figs. 2–3). The geometric part of
+    // dŵ₀/d𝒫 scales like 1/ℬ and the stretching part is O(1), so ℬ = 1e-6 separates them.
+    let b = 1e-6;
+    let dw = |theta: f64| {
+        let w0 = sym(0.5, b, theta, 0.0, 0.0).w_hat;
+        (sym(0.5, b, theta, 1e-9, 0.0).w_hat - w0) / 1e-9
+    };
+    let (above, at, below) = (dw(tm + 0.1), dw(tm), dw(tm - 0.1));
+    assert!(above < 0.0 && below > 0.0, "dŵ/d𝒫 = {above}, {below}");
+    assert!(at.abs() < 0.01 * above.abs().min(below), "dŵ/d𝒫: {above}, at Θ_max {at}, {below}");
+}
+
+#[test]
+fn flaccid_bending_modulus_limits() {
+    // Θ = π/2: B̂_eff⁰ = 1 by the choice of scale.
+    for (a, b) in [(0.5, 1e-4), (1.0, 1e-3)] {
+        let eq = sym(a, b, FRAC_PI_2, 0.0, 0.0);
+        assert!((eq.b_eff_hat.unwrap() - 1.0).abs() < 1e-10, "{}", eq.b_eff_hat.unwrap());
+        // Θ = 0: 4π(π² + 4/𝒜)ℬ/(π⁴ℬ + π² − 8).
+        let eq = sym(a, b, 0.0, 0.0, 0.0);
+        let exact = flaccid_bending_modulus_theta0(a, b);
+        assert!(rel(eq.b_eff_hat.unwrap(), exact) < 1e-8, "{} vs {exact}", eq.b_eff_hat.unwrap());
+        // ... and the numerical B̂_eff tends to it as 𝒫 → 0.
+        let small = sym(a, b, 0.0, 1e-9, 0.0).b_eff_hat.unwrap();
+        assert!(rel(small, exact) < 1e-5, "{small} vs {exact}");
+    }
+}
+
+#[test]
+fn turgid_asymptote_is_approached_like_sqrt_bending_over_pressure() {
+    // B̂_eff / (eq. 8) − 1 at 𝒫 = 0.1 for ℬ = 1e-6, 1e-7, 1e-8: the gap shrinks by √10 per
+    // decade of ℬ (MODEL.md §6), and is about a percent or less at ℬ/𝒫 = 1e-7.
+    let gaps: Vec<f64> = [1e-6, 1e-7, 1e-8]
+        .iter()
+        .map(|&b| {
+            let eq = sym(0.5, b, FRAC_PI_4, 0.1, 0.0);
+            let turgid = turgid_bending_modulus_hat(eq.w_hat, eq.t_hat, 0.5, 0.1);
+            eq.b_eff_hat.unwrap() / turgid - 1.0
+        })
+        .collect();
+    for g in &gaps {
+        assert!(*g > 0.0);
+    }
+    for w in gaps.windows(2) {
+        let ratio = w[0] / w[1];
+        assert!((2.6..3.8).contains(&ratio), "gaps {gaps:?}");
+    }
+    assert!(gaps[2] < 0.01, "gaps {gaps:?}");
+}
+
+#[test]
+fn plant_cell_of_hofhuis() {
+    // §IV.A: h = 0.2 µm, L = 50 µm, 𝒜 = 0.4, p = 0.65 MPa, E = 9000 MPa, Θ = π/2.
+    let wall = SurfaceWall { youngs_modulus: 9000e6, thickness: 0.2e-6, length: 50e-6, clamp_angle: FRAC_PI_2 };
+    let lateral = LateralWall { youngs_modulus: 9000e6, thickness: 0.2e-6, length: 20e-6 };
+    let cell = Cell::new(wall, wall, lateral).unwrap();
+    let eq = solve(&cell, &Load { pressure: 0.65e6, moment: 0.0 }, &SolveOptions::default()).unwrap();
+    assert!((eq.w_hat - 0.83).abs() < 0.005, "R_len = ŵ₀ = {}", eq.w_hat);
+    assert!((eq.area_hat - 1.53).abs() < 0.01, "R_vol = Â₀ = {}", eq.area_hat);
+    // With (nearly) inextensible lateral walls Â₀ rounds to the paper's 1.53 (MODEL.md §6).
+    let stiff = Cell::new(wall, wall, LateralWall { youngs_modulus: 9000e6 * 1e6, ..lateral }).unwrap();
+    let eq = solve(&stiff, &Load { pressure: 0.65e6, moment: 0.0 }, &SolveOptions::default()).unwrap();
+    assert!((eq.area_hat - 1.53).abs() < 0.005, "Â₀ = {}", eq.area_hat);
+}
+
+#[test]
+fn moment_reversal_flips_phi() {
+    let up = sym(0.5, 1e-4, FRAC_PI_4, 0.1, 1e-3);
+    let down = sym(0.5, 1e-4, FRAC_PI_4, 0.1, -1e-3);
+    assert!(up.phi > 0.0);
+    assert!((up.phi + down.phi).abs() < 1e-13, "{} {}", up.phi, down.phi);
+    assert!((up.w_hat - down.w_hat).abs() < 1e-13);
+    assert!((up.kappa_eff_hat + down.kappa_eff_hat).abs() < 1e-12);
+    assert!(up.b_eff_hat.is_none());
+}
+
+#[test]
+fn exact_bending_modulus_matches_finite_difference() {
+    for (theta, p) in [(FRAC_PI_4, 0.1), (0.0, 1e-3), (FRAC_PI_2, 0.5)] {
+        let eq = sym(0.5, 1e-4, theta, p, 0.0);
+        let h = 1e-7;
+        let plus = sym(0.5, 1e-4, theta, p, h);
+        let minus = sym(0.5, 1e-4, theta, p, -h);
+        // B̂ = ŵ μ̂ / (𝒜 φ) with the central difference of φ in μ̂.
+        let dphi = (plus.phi - minus.phi) / (2.0 * h);
+        let fd = eq.w_hat / (0.5 * dphi);
+        assert!(rel(eq.b_eff_hat.unwrap(), fd) < 1e-6, "Θ={theta} 𝒫={p}: {} vs {fd}", eq.b_eff_hat.unwrap());
+    }
+}
+
+fn general(top: SurfaceWall, bottom: SurfaceWall, lateral: LateralWall, p: f64) -> Equilibrium {
+    solve(&Cell::new(top, bottom, lateral).unwrap(), &Load { pressure: p, moment: 0.0 }, &SolveOptions::default())
+        .unwrap()
+}
+
+#[test]
+fn equal_walls_in_physical_units_reproduce_the_symmetric_cell() {
+    // A moss-like cell in SI units with 𝒜 = 1/2, ℬ = 1e-4 ⇔ h = L √(12e-4).
+    let l = 50e-6;
+    let h = l * (12e-4f64).sqrt();
+    let e = 200e6;
+    let wall = SurfaceWall { youngs_modulus: e, thickness: h, length: l, clamp_angle: 3.0 * FRAC_PI_8 };
+    let lateral = LateralWall { youngs_modulus: e, thickness: h, length: 0.5 * l };
+    let p_hat = 0.05;
+    let p = p_hat * e * h / l;
+    let eq = general(wall, wall, lateral, p);
+    let reference = sym(0.5, 1e-4, 3.0 * FRAC_PI_8, p_hat, 0.0);
+    assert!(eq.phi.abs() < 1e-15, "φ = {}", eq.phi);
+    assert!(rel(eq.w_hat, reference.w_hat) < 1e-10);
+    assert!(rel(eq.t_hat, reference.t_hat) < 1e-10);
+    assert!(rel(eq.area_hat, reference.area_hat) < 1e-10);
+    assert!(rel(eq.b_eff_hat.unwrap(), reference.b_eff_hat.unwrap()) < 1e-9);
+    assert!(rel(eq.w, reference.w_hat * l) < 1e-10);
+    assert!(rel(eq.b_eff.unwrap(), reference.b_eff_hat.unwrap() * 0.5 * e * h * (0.5 * l).powi(2)) < 1e-9);
+}
+
+#[test]
+fn swapping_top_and_bottom_flips_the_curvature() {
+    let top = SurfaceWall { youngs_modulus: 2.0e6, thickness: 1e-3, length: 20e-3, clamp_angle: FRAC_PI_4 };
+    let cases = [
+        SurfaceWall { youngs_modulus: 1.0e6, ..top },                      // R_E
+        SurfaceWall { thickness: 1.5e-3, ..top },                          // R_h
+        SurfaceWall { length: 24e-3, ..top },                              // R_L
+        SurfaceWall { clamp_angle: 0.3, ..top },                           // R_Θ
+        SurfaceWall { clamp_angle: FRAC_PI_2, length: 18e-3, ..top },      // mixed
+    ];
+    let lateral = LateralWall { youngs_modulus: 1.5e6, thickness: 1e-3, length: 10e-3 };
+    for bottom in cases {
+        for p in [0.0, 2e3] {
+            let a = general(top, bottom, lateral, p);
+            let b = general(bottom, top, lateral, p);
+            assert!((a.phi + b.phi).abs() < 1e-12, "{bottom:?} p={p}: φ {} vs {}", a.phi, b.phi);
+            assert!((a.kappa_eff + b.kappa_eff).abs() < 1e-9 * a.kappa_eff.abs().max(1.0));
+            assert!(rel(a.w, b.w) < 1e-12 && rel(a.area, b.area) < 1e-11);
+        }
+    }
+}
+
+#[test]
+fn residual_and_balances_hold_at_the_solution() {
+    // The solution satisfies the closing relations and the boundary conditions exactly
+    // (to round-off), independently of the solver's bookkeeping.
+    let top = SurfaceWall { youngs_modulus: 2.0, thickness: 0.02, length: 1.1, clamp_angle: 0.5 };
+    let bottom = SurfaceWall { youngs_modulus: 1.0, thickness: 0.03, length: 0.9, clamp_angle: 1.3 };
+    let lateral = LateralWall { youngs_modulus: 1.2, thickness: 0.025, length: 0.5 };
+    let eq = general(top, bottom, lateral, 0.01);
+    let sol = eq.solution();
+    let (w, phi, t) = (sol.p[W], sol.p[PHI], sol.p[T]);
+    let last = sol.node(sol.nodes() - 1);
+    assert!(last[2].abs() < 1e-12 && last[6].abs() < 1e-12);
+    assert!((last[0] - w / 2.0 - t / 2.0 * phi.sin()).abs() < 1e-12);
+    assert!((last[4] - w / 2.0 + t / 2.0 * phi.sin()).abs() < 1e-12);
+    // Dimensional force balance: T₊ + T₋ = p t cos φ.
+    let p = eq.load.pressure;
+    assert!(rel(eq.tension[0] + eq.tension[1], p * eq.t * eq.phi.cos()) < 1e-12);
+    // Lateral wall Hooke's law t = L_L (1 + T̃/Y_L).
+    let yl = lateral.youngs_modulus * lateral.thickness;
+    assert!(rel(eq.t, lateral.length * (1.0 + eq.lateral_tension / yl)) < 1e-12);
+}
+
+/// Convergence study: tightening the tolerance by 100× moves every output by less than the
+/// claimed error estimate, and the outputs are right to 1e-8 relative (MODEL.md accuracy goal).
+#[test]
+fn convergence_study() {
+    let cases = [
+        (0.5, 1e-4, FRAC_PI_4, 0.1),
+        (0.5, 1e-4, 0.0, 1e-3),
+        (2.0, 1e-7, FRAC_PI_2, 1.0),
+        (0.1, 1e-2, 1.2, 0.3),
+    ];
+    let loose = SolveOptions::default();
+    let tight = SolveOptions { tol: loose.tol * 1e-2, max_nodes: 200_000, ..loose };
+    for (a, b, th, p) in cases {
+        let cell = Cell::symmetric(a, b, th).unwrap();
+        let load = Load { pressure: p, moment: 0.0 };
+        let x = solve(&cell, &load, &loose).unwrap();
+        let y = solve(&cell, &load, &tight).unwrap();
+        let diffs = [
+            rel(x.w_hat, y.w_hat),
+            rel(x.t_hat, y.t_hat),
+            rel(x.area_hat, y.area_hat),
+            rel(x.b_eff_hat.unwrap(), y.b_eff_hat.unwrap()),
+            (x.strain_max - y.strain_max).abs(),
+        ];
+        let worst = diffs.iter().copied().fold(0.0, f64::max);
+        // Round-off floor of the comparison: ~1e-13 for these O(1) quantities.
+        assert!(worst <= x.error_estimate + y.error_estimate + 1e-13, "{a} {b} {th} {p}: moved {worst:e}, claimed {:e}", x.error_estimate);
+        assert!(worst < 1e-8, "{a} {b} {th} {p}: moved {worst:e}");
+        assert!(x.error_estimate < 1e-8);
+    }
+}
+
+#[test]
+fn sweep_equals_independent_solves() {
+    let cell = Cell::symmetric(0.5, 1e-4, 3.0 * FRAC_PI_8).unwrap();
+    let pressures = [0.0, 1e-4, 1e-2, 0.5];
+    let mut rows = vec![];
+    sweep_pressures(&cell, &pressures, 0.0, &SolveOptions::default(), |eq| {
+        rows.push(eq);
+        Ok(())
+    })
+    .unwrap();
+    assert_eq!(rows.len(), 4);
+    for (row, &p) in rows.iter().zip(&pressures) {
+        let single = solve(&cell, &Load { pressure: p, moment: 0.0 }, &SolveOptions::default()).unwrap();
+        assert!(rel(row.w_hat, single.w_hat) < 1e-9);
+        assert!(rel(row.b_eff_hat.unwrap(), single.b_eff_hat.unwrap()) < 1e-8);
+    }
+}
+
+#[test]
+fn corners_of_the_parameter_box_converge() {
+    for a in [0.1, 2.0] {
+        for b in [1e-7, 1e-2] {
+            for th in [0.0, FRAC_PI_2] {
+                for p in [0.0, 1.0] {
+                    let eq = sym(a, b, th, p, 0.0);
+                    assert!(eq.error_estimate < 1e-8, "{a} {b} {th} {p}: {}", eq.error_estimate);
+                    assert!(eq.record().iter().all(|(_, v)| v.is_none_or(f64::is_finite)));
+                }
+            }
+        }
+    }
+}
