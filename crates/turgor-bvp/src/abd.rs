@@ -112,9 +112,8 @@ impl AbdMatrix {
             let b = &self.blocks[i * 2 * m * m..(i + 1) * 2 * m * m];
             panel[na * 2 * m..].copy_from_slice(b);
             let pv = &mut piv[i * m..(i + 1) * m];
-            eliminate_panel(&mut panel, q, 2 * m, m, pv).map_err(|c| BvpError::Singular {
-                row: i * m + c,
-            })?;
+            eliminate_panel(&mut panel, q, 2 * m, m, pv)
+                .map_err(|c| BvpError::Singular { row: i * m + c })?;
             // Store L\U (left m columns) and U12 (right m columns of the first m rows).
             let l = &mut lu[i * q * m..(i + 1) * q * m];
             for r in 0..q {
@@ -319,14 +318,25 @@ mod tests {
     #[test]
     fn solves_random_abd_systems() {
         let mut seed = 0x1234_5678_9abc_def0;
-        for &(m, na, nodes) in &[(1, 0, 2), (2, 1, 5), (4, 2, 30), (11, 6, 50), (5, 5, 7), (3, 0, 9)] {
+        for &(m, na, nodes) in &[
+            (1, 0, 2),
+            (2, 1, 5),
+            (4, 2, 30),
+            (11, 6, 50),
+            (5, 5, 7),
+            (3, 0, 9),
+        ] {
             let a = random_abd(m, na, nodes, &mut seed);
             let x: Vec<f64> = (0..a.dim()).map(|_| rng(&mut seed)).collect();
             let b = a.mul_vec(&x);
             let lu = a.clone().factor().expect("random matrix is regular");
             let mut sol = b.clone();
             lu.solve_in_place(&mut sol);
-            let err = x.iter().zip(&sol).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            let err = x
+                .iter()
+                .zip(&sol)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
             // Random ABD matrices of this size have condition numbers up to ~1e6.
             assert!(err < 1e-8, "m={m} na={na} nodes={nodes} err={err}");
         }

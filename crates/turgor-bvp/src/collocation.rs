@@ -66,7 +66,12 @@ pub fn residual<P: BvpProblem + ?Sized>(
     let nodes = x.len();
     ws.ensure(nodes, n, k);
     for i in 0..nodes {
-        problem.rhs(x[i], &y[i * n..(i + 1) * n], p, &mut ws.f[i * n..(i + 1) * n]);
+        problem.rhs(
+            x[i],
+            &y[i * n..(i + 1) * n],
+            p,
+            &mut ws.f[i * n..(i + 1) * n],
+        );
     }
     problem.bc_left(&y[..n], p, &mut out[..na]);
     for i in 0..nodes - 1 {

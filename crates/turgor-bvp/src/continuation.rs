@@ -198,7 +198,9 @@ where
                                         residual: sol.max_residual,
                                     }));
                                 }
-                                scale = StepScale::Log { floor: floor * 1e-2 };
+                                scale = StepScale::Log {
+                                    floor: floor * 1e-2,
+                                };
                                 continue;
                             }
                         }

@@ -15,7 +15,9 @@ pub enum BvpError {
     #[error("residual is not finite (NaN or infinite state)")]
     NonFinite,
     /// Mesh refinement would exceed the node budget.
-    #[error("mesh refinement needs more than {max_nodes} nodes (max relative residual {residual:.3e})")]
+    #[error(
+        "mesh refinement needs more than {max_nodes} nodes (max relative residual {residual:.3e})"
+    )]
     TooManyNodes { max_nodes: usize, residual: f64 },
     /// The problem or the initial guess is malformed.
     #[error("invalid input: {0}")]

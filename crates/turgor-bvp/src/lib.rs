@@ -42,7 +42,11 @@ pub mod error;
 pub mod problem;
 pub mod solver;
 
-pub use continuation::{continuation, ContinuationError, ContinuationFailure, ContinuationOptions, Family, StepScale};
+pub use continuation::{
+    continuation, ContinuationError, ContinuationFailure, ContinuationOptions, Family, StepScale,
+};
 pub use error::BvpError;
 pub use problem::{check_jacobians, BvpProblem, DataDerivative};
-pub use solver::{newton, solve, solve_fixed_mesh, Linearization, Sensitivity, Solution, SolverOptions};
+pub use solver::{
+    newton, solve, solve_fixed_mesh, Linearization, Sensitivity, Solution, SolverOptions,
+};

@@ -57,10 +57,14 @@ impl Solution {
     /// A guess (no `f` yet) from node values.
     pub fn guess(x: Vec<f64>, y: Vec<f64>, p: Vec<f64>, n: usize) -> Result<Self, BvpError> {
         if x.len() < 2 {
-            return Err(BvpError::Invalid("the mesh needs at least two nodes".into()));
+            return Err(BvpError::Invalid(
+                "the mesh needs at least two nodes".into(),
+            ));
         }
         if x.windows(2).any(|w| !(w[1] > w[0])) || x.iter().any(|v| !v.is_finite()) {
-            return Err(BvpError::Invalid("mesh nodes must be finite and strictly increasing".into()));
+            return Err(BvpError::Invalid(
+                "mesh nodes must be finite and strictly increasing".into(),
+            ));
         }
         if y.len() != x.len() * n {
             return Err(BvpError::Invalid(format!(
@@ -71,7 +75,15 @@ impl Solution {
             )));
         }
         let f = vec![0.0; y.len()];
-        Ok(Self { x, y, p, f, n, max_residual: f64::NAN, newton_iterations: 0 })
+        Ok(Self {
+            x,
+            y,
+            p,
+            f,
+            n,
+            max_residual: f64::NAN,
+            newton_iterations: 0,
+        })
     }
 
     /// Number of mesh nodes.
@@ -87,7 +99,10 @@ impl Solution {
     /// Interval index containing `s` (clamped to the mesh).
     fn interval(&self, s: f64) -> (usize, f64) {
         let nodes = self.x.len();
-        let i = match self.x.binary_search_by(|v| v.partial_cmp(&s).unwrap_or(std::cmp::Ordering::Less)) {
+        let i = match self
+            .x
+            .binary_search_by(|v| v.partial_cmp(&s).unwrap_or(std::cmp::Ordering::Less))
+        {
             Ok(i) => i.min(nodes - 2),
             Err(i) => i.saturating_sub(1).min(nodes - 2),
         };
@@ -111,10 +126,27 @@ impl Solution {
         let mut d = vec![0.0; n];
         for (j, &s) in x.iter().enumerate() {
             let (i, t) = self.interval(s);
-            collocation::hermite(&self.x, &self.y, &self.f, n, i, t, &mut y[j * n..(j + 1) * n], &mut d);
+            collocation::hermite(
+                &self.x,
+                &self.y,
+                &self.f,
+                n,
+                i,
+                t,
+                &mut y[j * n..(j + 1) * n],
+                &mut d,
+            );
         }
         let f = vec![0.0; y.len()];
-        Solution { x, y, p: self.p.clone(), f, n, max_residual: f64::NAN, newton_iterations: 0 }
+        Solution {
+            x,
+            y,
+            p: self.p.clone(),
+            f,
+            n,
+            max_residual: f64::NAN,
+            newton_iterations: 0,
+        }
     }
 
     /// The mesh with every interval bisected.
@@ -228,7 +260,9 @@ pub fn newton<P: BvpProblem + ?Sized>(
                     if lambda == 1.0 && ns < opts.newton_tol {
                         // Converged: take the free simplified-Newton correction too.
                         apply_step(sol, &simp, k, 1.0);
-                        if !collocation::residual(problem, &sol.x, &sol.y, &sol.p, &mut ws, &mut res) {
+                        if !collocation::residual(
+                            problem, &sol.x, &sol.y, &sol.p, &mut ws, &mut res,
+                        ) {
                             return Err(BvpError::NonFinite);
                         }
                         sol.f.copy_from_slice(&ws.f);
@@ -240,11 +274,17 @@ pub fn newton<P: BvpProblem + ?Sized>(
             lambda *= 0.5;
             if lambda < 1.0 / 256.0 {
                 *sol = base;
-                return Err(BvpError::NewtonFailed { iterations: it + 1, step_norm: nrm });
+                return Err(BvpError::NewtonFailed {
+                    iterations: it + 1,
+                    step_norm: nrm,
+                });
             }
         }
     }
-    Err(BvpError::NewtonFailed { iterations: opts.max_newton_iterations, step_norm: last })
+    Err(BvpError::NewtonFailed {
+        iterations: opts.max_newton_iterations,
+        step_norm: last,
+    })
 }
 
 /// Insert nodes where the residual exceeds `tol`: one where it is below `100 tol`, two
@@ -286,11 +326,17 @@ pub fn solve<P: BvpProblem + ?Sized>(
         }
         let x = refine_mesh(&sol.x, &rms, opts.tol);
         if x.len() > opts.max_nodes {
-            return Err(BvpError::TooManyNodes { max_nodes: opts.max_nodes, residual: worst });
+            return Err(BvpError::TooManyNodes {
+                max_nodes: opts.max_nodes,
+                residual: worst,
+            });
         }
         sol = sol.resample(x);
     }
-    Err(BvpError::TooManyNodes { max_nodes: sol.nodes(), residual: sol.max_residual })
+    Err(BvpError::TooManyNodes {
+        max_nodes: sol.nodes(),
+        residual: sol.max_residual,
+    })
 }
 
 /// Solve on a fixed mesh (no refinement): used for the bisected-mesh error estimate.
@@ -335,7 +381,12 @@ impl<'a, P: BvpProblem + ?Sized> Linearization<'a, P> {
             return Err(BvpError::NonFinite);
         }
         let lu = collocation::jacobian(problem, &sol.x, &sol.y, &sol.p, &mut ws).factor()?;
-        Ok(Self { problem, sol, ws, lu })
+        Ok(Self {
+            problem,
+            sol,
+            ws,
+            lu,
+        })
     }
 
     /// `dZ/dq` for one datum.
@@ -343,8 +394,14 @@ impl<'a, P: BvpProblem + ?Sized> Linearization<'a, P> {
         let n = self.problem.n_states();
         let k = self.problem.n_params();
         let m = n + k;
-        let mut rhs =
-            collocation::data_derivative(self.problem, d, &self.sol.x, &self.sol.y, &self.sol.p, &mut self.ws);
+        let mut rhs = collocation::data_derivative(
+            self.problem,
+            d,
+            &self.sol.x,
+            &self.sol.y,
+            &self.sol.p,
+            &mut self.ws,
+        );
         rhs.iter_mut().for_each(|v| *v = -*v);
         self.lu.solve_in_place(&mut rhs);
         let nodes = self.sol.nodes();
@@ -352,7 +409,10 @@ impl<'a, P: BvpProblem + ?Sized> Linearization<'a, P> {
         for i in 0..nodes {
             dy[i * n..(i + 1) * n].copy_from_slice(&rhs[i * m..i * m + n]);
         }
-        Sensitivity { dy, dp: rhs[n..m].to_vec() }
+        Sensitivity {
+            dy,
+            dp: rhs[n..m].to_vec(),
+        }
     }
 }
 
@@ -362,7 +422,9 @@ mod tests {
     use crate::problem::check_jacobians;
 
     fn uniform(a: f64, b: f64, nodes: usize) -> Vec<f64> {
-        (0..nodes).map(|i| a + (b - a) * i as f64 / (nodes - 1) as f64).collect()
+        (0..nodes)
+            .map(|i| a + (b - a) * i as f64 / (nodes - 1) as f64)
+            .collect()
     }
 
     /// Bratu: y'' + λ eʸ = 0, y(0) = y(1) = 0.
@@ -527,7 +589,10 @@ mod tests {
     fn nonlinear_bratu_matches_exact_solution() {
         let x = uniform(0.0, 1.0, 5);
         let guess = Solution::guess(x, vec![0.0; 10], vec![], 2).unwrap();
-        let opts = SolverOptions { tol: 1e-9, ..Default::default() };
+        let opts = SolverOptions {
+            tol: 1e-9,
+            ..Default::default()
+        };
         let sol = solve(&Bratu { lambda: 1.0 }, guess, &opts).unwrap();
         let err = max_error(&sol, bratu_exact);
         assert!(err < 1e-9, "error {err:e} with {} nodes", sol.nodes());
@@ -536,13 +601,21 @@ mod tests {
     #[test]
     fn unknown_parameter_eigenvalue() {
         let x = uniform(0.0, 1.0, 6);
-        let y: Vec<f64> = x.iter().flat_map(|&s| [s * (1.0 - s), 1.0 - 2.0 * s]).collect();
+        let y: Vec<f64> = x
+            .iter()
+            .flat_map(|&s| [s * (1.0 - s), 1.0 - 2.0 * s])
+            .collect();
         let guess = Solution::guess(x, y, vec![8.0], 2).unwrap();
-        let opts = SolverOptions { tol: 1e-10, ..Default::default() };
+        let opts = SolverOptions {
+            tol: 1e-10,
+            ..Default::default()
+        };
         let sol = solve(&Eigen, guess, &opts).unwrap();
         let pi2 = std::f64::consts::PI.powi(2);
         assert!((sol.p[0] - pi2).abs() < 1e-8 * pi2, "p = {}", sol.p[0]);
-        let err = max_error(&sol, |s| (std::f64::consts::PI * s).sin() / std::f64::consts::PI);
+        let err = max_error(&sol, |s| {
+            (std::f64::consts::PI * s).sin() / std::f64::consts::PI
+        });
         assert!(err < 1e-9, "error {err:e}");
     }
 
@@ -551,14 +624,21 @@ mod tests {
         let eps = 1e-6;
         let x = uniform(0.0, 1.0, 11);
         let guess = Solution::guess(x, vec![0.0; 22], vec![], 2).unwrap();
-        let opts = SolverOptions { tol: 1e-7, ..Default::default() };
+        let opts = SolverOptions {
+            tol: 1e-7,
+            ..Default::default()
+        };
         let sol = solve(&Layer { eps }, guess, &opts).unwrap();
         let err = max_error(&sol, |s| layer_exact(eps, s));
         assert!(err < 1e-6, "error {err:e} with {} nodes", sol.nodes());
         // The refinement concentrates nodes in the layer (width √ε = 1e-3; beyond 30 widths
         // the solution is below 1e-13).
         let in_layer = sol.x.iter().filter(|&&s| s < 0.03).count();
-        assert!(in_layer * 4 > 3 * sol.nodes(), "{in_layer} of {} nodes in the layer", sol.nodes());
+        assert!(
+            in_layer * 4 > 3 * sol.nodes(),
+            "{in_layer} of {} nodes in the layer",
+            sol.nodes()
+        );
     }
 
     #[test]
@@ -568,13 +648,20 @@ mod tests {
             .map(|&nodes| {
                 let x = uniform(0.0, 1.0, nodes);
                 let guess = Solution::guess(x, vec![0.0; 2 * nodes], vec![], 2).unwrap();
-                let sol = solve_fixed_mesh(&Bratu { lambda: 1.0 }, guess, &SolverOptions::default()).unwrap();
-                (0..nodes).map(|i| (sol.y[2 * i] - bratu_exact(sol.x[i])).abs()).fold(0.0, f64::max)
+                let sol =
+                    solve_fixed_mesh(&Bratu { lambda: 1.0 }, guess, &SolverOptions::default())
+                        .unwrap();
+                (0..nodes)
+                    .map(|i| (sol.y[2 * i] - bratu_exact(sol.x[i])).abs())
+                    .fold(0.0, f64::max)
             })
             .collect();
         for w in errs.windows(2) {
             let order = (w[0] / w[1]).log2();
-            assert!((3.7..4.5).contains(&order), "observed order {order} from {errs:?}");
+            assert!(
+                (3.7..4.5).contains(&order),
+                "observed order {order} from {errs:?}"
+            );
         }
     }
 
@@ -583,7 +670,10 @@ mod tests {
         let eps = 1e-2;
         let x = uniform(0.0, 1.0, 41);
         let guess = Solution::guess(x, vec![0.0; 82], vec![], 2).unwrap();
-        let opts = SolverOptions { tol: 1e-10, ..Default::default() };
+        let opts = SolverOptions {
+            tol: 1e-10,
+            ..Default::default()
+        };
         let sol = solve(&Layer { eps }, guess, &opts).unwrap();
         let problem = Layer { eps };
         let mut lin = Linearization::new(&problem, &sol).unwrap();
@@ -593,7 +683,10 @@ mod tests {
         for i in (0..sol.nodes()).step_by(5) {
             let s = sol.x[i];
             let exact = (layer_exact(eps + h, s) - layer_exact(eps - h, s)) / (2.0 * h);
-            assert!((sens.dy[2 * i] - exact).abs() < 1e-5 * (1.0 + exact.abs()), "at s={s}");
+            assert!(
+                (sens.dy[2 * i] - exact).abs() < 1e-5 * (1.0 + exact.abs()),
+                "at s={s}"
+            );
         }
     }
 
@@ -603,7 +696,10 @@ mod tests {
         assert!(Solution::guess(vec![0.0, 0.0, 1.0], vec![0.0; 6], vec![], 2).is_err());
         assert!(Solution::guess(vec![0.0, 1.0], vec![0.0; 3], vec![], 2).is_err());
         let g = Solution::guess(vec![0.0, 1.0], vec![0.0; 4], vec![1.0], 2).unwrap();
-        assert!(matches!(solve(&Bratu { lambda: 1.0 }, g, &SolverOptions::default()), Err(BvpError::Invalid(_))));
+        assert!(matches!(
+            solve(&Bratu { lambda: 1.0 }, g, &SolverOptions::default()),
+            Err(BvpError::Invalid(_))
+        ));
     }
 
     #[test]
@@ -621,8 +717,16 @@ mod tests {
             }
         }
         let x = uniform(0.0, 1.0, 11);
-        let start = solve(&Bratu { lambda: 0.0 }, Solution::guess(x, vec![0.0; 22], vec![], 2).unwrap(), &SolverOptions::default()).unwrap();
-        let opts = ContinuationOptions { initial_step: 0.5, ..Default::default() };
+        let start = solve(
+            &Bratu { lambda: 0.0 },
+            Solution::guess(x, vec![0.0; 22], vec![], 2).unwrap(),
+            &SolverOptions::default(),
+        )
+        .unwrap();
+        let opts = ContinuationOptions {
+            initial_step: 0.5,
+            ..Default::default()
+        };
         let mut seen = vec![];
         let end = continuation(&F, start, 0.0, &[1.0, 3.0], &opts, |i, l, s, _p| {
             seen.push((i, l, s.eval(0.5)[0]));

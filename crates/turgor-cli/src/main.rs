@@ -1,1 +1,357 @@
-fn main(){}
+//! `turgor`: the command line of the turgor toolkit.
+//!
+//! Exit codes: 0 success, 1 no convergence (or an output that could not be written),
+//! 2 bad input (including command-line usage errors).
+
+mod output;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use thiserror::Error;
+use turgor::config::{load_config, SweepRange};
+use turgor::units::parse_angle;
+use turgor::{solve, sweep_pressures, Cell, Equilibrium, InputError, Load, SolveOptions};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "turgor",
+    version,
+    about = "Mechanics of pressurized cellular sheets: the 2D pressurized cell of Chandler et al.",
+    long_about = "Solve the pressurized cell of \"Mechanics of pressurized cellular sheets\": the \
+                  symmetric cell in dimensionless form (--aspect, --bending, --theta, --pressure) or a \
+                  general cell in physical units (--config FILE.toml)."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Solve one equilibrium and print its outputs.
+    Solve(SolveArgs),
+    /// Solve over a log-spaced pressure range (one continuation path per Θ) and write CSV.
+    Sweep(SweepArgs),
+}
+
+/// The cell: symmetric dimensionless parameters, or a config file.
+#[derive(Args, Debug)]
+struct CellArgs {
+    /// Aspect ratio 𝒜 = L_L/L of the symmetric cell (> 0) [default: 0.5]
+    #[arg(long, conflicts_with = "config", allow_hyphen_values = true)]
+    aspect: Option<f64>,
+    /// Bending parameter ℬ = B/(Y L²) = h²/(12 L²) of the symmetric cell, in (0, 1] [default: 1e-4]
+    #[arg(long, conflicts_with = "config", allow_hyphen_values = true)]
+    bending: Option<f64>,
+    /// A general cell in physical units (TOML: [top], [bottom], [lateral], [load], optional [sweep])
+    #[arg(long, value_name = "FILE.toml")]
+    config: Option<PathBuf>,
+}
+
+/// Solver settings.
+#[derive(Args, Debug)]
+struct SolverArgs {
+    /// RMS relative residual target of the collocation solution, in [1e-13, 1e-2]
+    #[arg(long, default_value_t = SolveOptions::default().tol, allow_hyphen_values = true)]
+    tol: f64,
+    /// Node budget of the adaptive mesh
+    #[arg(long, default_value_t = SolveOptions::default().max_nodes)]
+    max_nodes: usize,
+}
+
+impl SolverArgs {
+    fn options(&self) -> SolveOptions {
+        SolveOptions {
+            tol: self.tol,
+            max_nodes: self.max_nodes,
+            ..SolveOptions::default()
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+enum SolveFormat {
+    Table,
+    Json,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+enum SweepFormat {
+    Csv,
+    Json,
+}
+
+#[derive(Args, Debug)]
+struct SolveArgs {
+    #[command(flatten)]
+    cell: CellArgs,
+    /// Clamping angle Θ in [0, π/2]: radians or expressions such as pi/4, 3pi/8, 45deg [default: pi/4]
+    #[arg(long, conflicts_with = "config", allow_hyphen_values = true)]
+    theta: Option<String>,
+    /// Dimensionless pressure 𝒫 = pL/Y ≥ 0 [default: 0.1]
+    #[arg(long, conflicts_with = "config", allow_hyphen_values = true)]
+    pressure: Option<f64>,
+    /// Dimensionless applied moment μ̂ = μ/(Y𝒜L) [default: 0]
+    #[arg(long, conflicts_with = "config", allow_hyphen_values = true)]
+    moment: Option<f64>,
+    /// Output format
+    #[arg(long, value_enum, default_value_t = SolveFormat::Table)]
+    format: SolveFormat,
+    /// Write the wall profiles (CSV) to this file
+    #[arg(long, value_name = "FILE.csv")]
+    shape: Option<PathBuf>,
+    #[command(flatten)]
+    solver: SolverArgs,
+}
+
+/// Θ values of the paper's Figs. 2–3.
+const FIGURE_THETAS: [&str; 5] = ["pi/2", "3pi/8", "pi/4", "pi/8", "0"];
+
+#[derive(Args, Debug)]
+struct SweepArgs {
+    #[command(flatten)]
+    cell: CellArgs,
+    /// Clamping angles Θ (repeat or comma-separate) [default: pi/2,3pi/8,pi/4,pi/8,0]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        conflicts_with = "config",
+        allow_hyphen_values = true
+    )]
+    theta: Vec<String>,
+    /// Smallest non-zero dimensionless pressure 𝒫 (> 0) [default: 1e-6]
+    #[arg(long, conflicts_with = "config", allow_hyphen_values = true)]
+    pressure_min: Option<f64>,
+    /// Largest dimensionless pressure 𝒫 [default: 1]
+    #[arg(long, conflicts_with = "config", allow_hyphen_values = true)]
+    pressure_max: Option<f64>,
+    /// Number of log-spaced pressures [default: 61]
+    #[arg(long, conflicts_with = "config", allow_hyphen_values = true)]
+    points: Option<i64>,
+    /// Also solve the flaccid state 𝒫 = 0
+    #[arg(long, conflicts_with = "config")]
+    include_zero: bool,
+    /// Dimensionless applied moment μ̂ = μ/(Y𝒜L) [default: 0]
+    #[arg(long, conflicts_with = "config", allow_hyphen_values = true)]
+    moment: Option<f64>,
+    /// Write to this file instead of standard output (written atomically)
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// Output format
+    #[arg(long, value_enum, default_value_t = SweepFormat::Csv)]
+    format: SweepFormat,
+    /// No progress bar
+    #[arg(long)]
+    quiet: bool,
+    #[command(flatten)]
+    solver: SolverArgs,
+}
+
+/// A failed command, with its exit code.
+#[derive(Debug, Error)]
+enum CliError {
+    #[error(transparent)]
+    Input(#[from] InputError),
+    #[error(transparent)]
+    Convergence(#[from] turgor::ConvergenceError),
+    #[error("{0}")]
+    Output(String),
+}
+
+impl From<turgor::Error> for CliError {
+    fn from(e: turgor::Error) -> Self {
+        match e {
+            turgor::Error::Input(i) => CliError::Input(i),
+            turgor::Error::Convergence(c) => CliError::Convergence(c),
+        }
+    }
+}
+
+impl CliError {
+    fn code(&self) -> u8 {
+        match self {
+            CliError::Input(_) => 2,
+            CliError::Convergence(_) | CliError::Output(_) => 1,
+        }
+    }
+}
+
+/// Whether the cell came from the symmetric dimensionless flags or a config file.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Mode {
+    /// Symmetric cell in dimensionless form: outputs are dimensionless.
+    Symmetric { aspect: f64, bending: f64 },
+    /// Config-file cell: dimensional outputs too.
+    Physical,
+}
+
+fn symmetric_params(cell: &CellArgs) -> (f64, f64) {
+    (cell.aspect.unwrap_or(0.5), cell.bending.unwrap_or(1e-4))
+}
+
+fn run_solve(args: SolveArgs) -> Result<(), CliError> {
+    let opts = args.solver.options();
+    let (cell, load, mode) = match &args.cell.config {
+        Some(path) => {
+            let cfg = load_config(path)?;
+            (cfg.cell, cfg.load, Mode::Physical)
+        }
+        None => {
+            let (aspect, bending) = symmetric_params(&args.cell);
+            let theta = parse_angle("--theta", args.theta.as_deref().unwrap_or("pi/4"))?;
+            let cell = symmetric_cell(aspect, bending, theta)?;
+            let pressure = args.pressure.unwrap_or(0.1);
+            let moment = args.moment.unwrap_or(0.0);
+            turgor::error::require_non_negative("--pressure", pressure)?;
+            turgor::error::require_finite("--moment", moment)?;
+            // μ = μ̂ Y 𝒜 L with Y = L = 1.
+            (
+                cell,
+                Load {
+                    pressure,
+                    moment: moment * aspect,
+                },
+                Mode::Symmetric { aspect, bending },
+            )
+        }
+    };
+    let eq = solve(&cell, &load, &opts)?;
+    if let Some(path) = &args.shape {
+        output::write_atomically(path, |w| output::write_shape(w, &eq.shape()))?;
+    }
+    let text = match args.format {
+        SolveFormat::Table => output::table(&eq, mode),
+        SolveFormat::Json => output::json_object(&eq, mode).to_string() + "\n",
+    };
+    print!("{text}");
+    Ok(())
+}
+
+fn symmetric_cell(aspect: f64, bending: f64, theta: f64) -> Result<Cell, InputError> {
+    Cell::symmetric(aspect, bending, theta).map_err(|e| match e {
+        InputError::OutOfRange {
+            parameter,
+            value,
+            range,
+        } => InputError::OutOfRange {
+            parameter: format!("--{parameter}"),
+            value,
+            range,
+        },
+        other => other,
+    })
+}
+
+fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
+    let visible = !quiet && std::io::stderr().is_terminal() && std::env::var_os("CI").is_none();
+    if !visible {
+        return ProgressBar::hidden();
+    }
+    let pb = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+    if let Ok(style) =
+        ProgressStyle::with_template("{bar:40} {pos}/{len} states  {elapsed} (eta {eta})  {msg}")
+    {
+        pb.set_style(style);
+    }
+    pb
+}
+
+fn run_sweep(args: SweepArgs) -> Result<(), CliError> {
+    let opts = args.solver.options();
+    // (label Θ, cell, pressures in Pa, moment in N)
+    let (jobs, mode): (Vec<(f64, Cell)>, Mode);
+    let pressures: Vec<f64>;
+    let moment: f64;
+    match &args.cell.config {
+        Some(path) => {
+            let cfg = load_config(path)?;
+            let range = cfg.sweep.ok_or_else(|| {
+                InputError::Config(format!(
+                    "{}: `turgor sweep` needs a [sweep] table (p_min, p_max, points)",
+                    path.display()
+                ))
+            })?;
+            jobs = vec![(cfg.cell.top.clamp_angle, cfg.cell)];
+            pressures = range.pressures();
+            moment = cfg.load.moment;
+            mode = Mode::Physical;
+        }
+        None => {
+            let (aspect, bending) = symmetric_params(&args.cell);
+            let thetas: Vec<String> = if args.theta.is_empty() {
+                FIGURE_THETAS.iter().map(|s| s.to_string()).collect()
+            } else {
+                args.theta.clone()
+            };
+            let mut js = Vec::with_capacity(thetas.len());
+            for t in &thetas {
+                let theta = parse_angle("--theta", t)?;
+                js.push((theta, symmetric_cell(aspect, bending, theta)?));
+            }
+            jobs = js;
+            let range = SweepRange::new(
+                args.pressure_min.unwrap_or(1e-6),
+                args.pressure_max.unwrap_or(1.0),
+                args.points.unwrap_or(61),
+                args.include_zero,
+                ["--pressure-min", "--pressure-max", "--points"],
+            )?;
+            pressures = range.pressures();
+            let mu_hat = args.moment.unwrap_or(0.0);
+            turgor::error::require_finite("--moment", mu_hat)?;
+            moment = mu_hat * aspect;
+            mode = Mode::Symmetric { aspect, bending };
+        }
+    }
+    let pb = progress_bar((jobs.len() * pressures.len()) as u64, args.quiet);
+    let mut rows: Vec<(f64, Equilibrium)> = Vec::with_capacity(jobs.len() * pressures.len());
+    for (theta, cell) in &jobs {
+        pb.set_message(format!("Θ = {theta:.4}"));
+        sweep_pressures(cell, &pressures, moment, &opts, |eq| {
+            rows.push((*theta, eq));
+            pb.inc(1);
+            Ok(())
+        })?;
+    }
+    pb.finish_and_clear();
+    let write = |w: &mut dyn std::io::Write| match args.format {
+        SweepFormat::Csv => output::write_csv(w, &rows, mode),
+        SweepFormat::Json => output::write_json_rows(w, &rows, mode),
+    };
+    match &args.out {
+        Some(path) => output::write_atomically(path, write)?,
+        None => {
+            let stdout = std::io::stdout();
+            let mut lock = stdout.lock();
+            match write(&mut lock) {
+                Ok(()) => {}
+                // A closed pipe (`turgor sweep | head`) is the reader's choice, not an error.
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {}
+                Err(e) => {
+                    return Err(CliError::Output(format!(
+                        "cannot write to standard output: {e}"
+                    )))
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Solve(a) => run_solve(a),
+        Command::Sweep(a) => run_sweep(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.code())
+        }
+    }
+}

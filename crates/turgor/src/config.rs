@@ -121,19 +121,42 @@ pub struct SweepRange {
 
 impl SweepRange {
     /// Validate and build.
-    pub fn new(p_min: f64, p_max: f64, points: i64, include_zero: bool, names: [&str; 3]) -> Result<Self, InputError> {
+    pub fn new(
+        p_min: f64,
+        p_max: f64,
+        points: i64,
+        include_zero: bool,
+        names: [&str; 3],
+    ) -> Result<Self, InputError> {
         require_positive(names[0], p_min)?;
         require_positive(names[1], p_max)?;
         if p_max < p_min {
-            return Err(InputError::range(names[1], p_max, format!("≥ {} = {p_min}", names[0])));
+            return Err(InputError::range(
+                names[1],
+                p_max,
+                format!("≥ {} = {p_min}", names[0]),
+            ));
         }
         if !(1..=100_000).contains(&points) {
-            return Err(InputError::range(names[2], points as f64, "an integer in [1, 100000]"));
+            return Err(InputError::range(
+                names[2],
+                points as f64,
+                "an integer in [1, 100000]",
+            ));
         }
         if points == 1 && p_max != p_min {
-            return Err(InputError::range(names[2], 1.0, format!("≥ 2 when {} ≠ {}", names[0], names[1])));
+            return Err(InputError::range(
+                names[2],
+                1.0,
+                format!("≥ 2 when {} ≠ {}", names[0], names[1]),
+            ));
         }
-        Ok(Self { p_min, p_max, points: points as usize, include_zero })
+        Ok(Self {
+            p_min,
+            p_max,
+            points: points as usize,
+            include_zero,
+        })
     }
 
     /// The pressures, ascending.
@@ -148,7 +171,11 @@ impl SweepRange {
         }
         let (a, b) = (self.p_min.ln(), self.p_max.ln());
         for i in 0..self.points {
-            let x = if i + 1 == self.points { self.p_max } else { (a + (b - a) * i as f64 / (self.points - 1) as f64).exp() };
+            let x = if i + 1 == self.points {
+                self.p_max
+            } else {
+                (a + (b - a) * i as f64 / (self.points - 1) as f64).exp()
+            };
             v.push(if i == 0 { self.p_min } else { x });
         }
         v
@@ -177,8 +204,8 @@ fn surface(raw: &RawSurface, name: &str) -> Result<SurfaceWall, InputError> {
 
 /// Parse a configuration from TOML text.
 pub fn parse_config(text: &str) -> Result<CellConfig, InputError> {
-    let raw: RawConfig =
-        toml::from_str(text).map_err(|e| InputError::Config(format!("config: {}", e.to_string().trim_end())))?;
+    let raw: RawConfig = toml::from_str(text)
+        .map_err(|e| InputError::Config(format!("config: {}", e.to_string().trim_end())))?;
     let top = surface(&raw.top, "top")?;
     let bottom = surface(&raw.bottom, "bottom")?;
     let lateral = LateralWall {
@@ -195,9 +222,22 @@ pub fn parse_config(text: &str) -> Result<CellConfig, InputError> {
         },
     };
     load.validate().map_err(|e| match e {
-        InputError::OutOfRange { parameter, value, range } => {
-            InputError::OutOfRange { parameter: format!("load.{}", if parameter == "pressure" { "p" } else { "moment" }), value, range }
-        }
+        InputError::OutOfRange {
+            parameter,
+            value,
+            range,
+        } => InputError::OutOfRange {
+            parameter: format!(
+                "load.{}",
+                if parameter == "pressure" {
+                    "p"
+                } else {
+                    "moment"
+                }
+            ),
+            value,
+            range,
+        },
         other => other,
     })?;
     let sweep = match &raw.sweep {
@@ -215,8 +255,9 @@ pub fn parse_config(text: &str) -> Result<CellConfig, InputError> {
 
 /// Read and parse a configuration file.
 pub fn load_config(path: &std::path::Path) -> Result<CellConfig, InputError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| InputError::Config(format!("cannot read config file {}: {e}", path.display())))?;
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        InputError::Config(format!("cannot read config file {}: {e}", path.display()))
+    })?;
     parse_config(&text).map_err(|e| match e {
         InputError::Config(m) => InputError::Config(format!("{}: {m}", path.display())),
         other => other,
@@ -268,11 +309,17 @@ include_zero = true
 
     #[test]
     fn unknown_and_missing_keys_are_errors() {
-        let e = parse_config(&MOSS.replace("theta = \"pi/4\"", "theta = \"pi/4\"\ncolour = 3")).unwrap_err();
+        let e = parse_config(&MOSS.replace("theta = \"pi/4\"", "theta = \"pi/4\"\ncolour = 3"))
+            .unwrap_err();
         assert!(e.to_string().contains("colour"), "{e}");
-        let e = parse_config(&MOSS.replace("[lateral]\nE = \"100 MPa\"\n", "[lateral]\n")).unwrap_err();
+        let e =
+            parse_config(&MOSS.replace("[lateral]\nE = \"100 MPa\"\n", "[lateral]\n")).unwrap_err();
         assert!(e.to_string().contains("E"), "{e}");
-        let e = parse_config(&MOSS.replace("h = \"1 um\"\nL = \"25 um\"", "h = \"-1 um\"\nL = \"25 um\"")).unwrap_err();
+        let e = parse_config(&MOSS.replace(
+            "h = \"1 um\"\nL = \"25 um\"",
+            "h = \"-1 um\"\nL = \"25 um\"",
+        ))
+        .unwrap_err();
         assert!(e.to_string().contains("lateral.h"), "{e}");
         let e = parse_config(&MOSS.replace("p = \"1 MPa\"", "p = \"-1 MPa\"")).unwrap_err();
         assert!(e.to_string().contains("load.p"), "{e}");

@@ -30,12 +30,15 @@ fn midpoint(sol: &Solution, i: usize, out: &mut [f64]) {
     let n = sol.n;
     let h = sol.x[i + 1] - sol.x[i];
     for c in 0..n {
-        out[c] = 0.5 * (sol.y[i * n + c] + sol.y[(i + 1) * n + c]) - 0.125 * h * (sol.f[(i + 1) * n + c] - sol.f[i * n + c]);
+        out[c] = 0.5 * (sol.y[i * n + c] + sol.y[(i + 1) * n + c])
+            - 0.125 * h * (sol.f[(i + 1) * n + c] - sol.f[i * n + c]);
     }
 }
 
 fn strain_at(model: &CellModel, forces: &Forces, y: &[f64]) -> f64 {
-    (0..2).map(|w| (stretch(model, w, &y[4 * w..4 * w + 4], forces) - 1.0).abs()).fold(0.0, f64::max)
+    (0..2)
+        .map(|w| (stretch(model, w, &y[4 * w..4 * w + 4], forces) - 1.0).abs())
+        .fold(0.0, f64::max)
 }
 
 /// Compute the scalar outputs of a converged solution.
@@ -61,9 +64,8 @@ pub fn scalars(model: &CellModel, sol: &Solution) -> Scalars {
             best = (e, i);
         }
     }
-    let integrand = |y: &[f64], f: &[f64]| -> f64 {
-        (corner[1] + y[4]) * f[5] - (corner[0] + y[0]) * f[1]
-    };
+    let integrand =
+        |y: &[f64], f: &[f64]| -> f64 { (corner[1] + y[4]) * f[5] - (corner[0] + y[0]) * f[1] };
     for i in 0..nodes - 1 {
         let h = sol.x[i + 1] - sol.x[i];
         midpoint(sol, i, &mut ym);
@@ -112,7 +114,14 @@ pub fn scalars(model: &CellModel, sol: &Solution) -> Scalars {
         }
         strain_max = strain_max.max(f1).max(f2);
     }
-    Scalars { w, phi, t, area, strain_max, kappa: 2.0 * sp / w }
+    Scalars {
+        w,
+        phi,
+        t,
+        area,
+        strain_max,
+        kappa: 2.0 * sp / w,
+    }
 }
 
 /// One wall's profile, in the cell's frame (origin midway between the lateral walls'
@@ -180,7 +189,14 @@ pub fn shape(model: &CellModel, cell: &Cell, sol: &Solution) -> Shape {
             let y = sol.node(i);
             let yw = &y[4 * wi..4 * wi + 4];
             let a = stretch(model, wi, yw, &forces);
-            push((2.0 - sol.x[i]) * c, -(x0 + yw[0]), z0 + yw[1], -yw[2], a, yw[3]);
+            push(
+                (2.0 - sol.x[i]) * c,
+                -(x0 + yw[0]),
+                z0 + yw[1],
+                -yw[2],
+                a,
+                yw[3],
+            );
         }
     }
     let [top, bottom] = walls;

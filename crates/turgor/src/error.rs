@@ -33,7 +33,11 @@ pub enum InputError {
 impl InputError {
     /// Shorthand for [`InputError::OutOfRange`].
     pub fn range(parameter: impl Into<String>, value: f64, range: impl Into<String>) -> Self {
-        InputError::OutOfRange { parameter: parameter.into(), value: format!("{value}"), range: range.into() }
+        InputError::OutOfRange {
+            parameter: parameter.into(),
+            value: format!("{value}"),
+            range: range.into(),
+        }
     }
 }
 

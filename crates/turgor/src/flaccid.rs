@@ -54,7 +54,8 @@ pub fn flaccid_state(model: &CellModel) -> Option<FlaccidState> {
         let ut = top.clamp_inclination() + phi;
         let ub = bot.clamp_inclination() + phi;
         let f = top.half_length * sinc(ut) - bot.half_length * sinc(ub) - a * phi.sin();
-        let df = top.half_length * sinc_prime(ut) - bot.half_length * sinc_prime(ub) - a * phi.cos();
+        let df =
+            top.half_length * sinc_prime(ut) - bot.half_length * sinc_prime(ub) - a * phi.cos();
         (f, df)
     };
     // Bracket the root nearest to φ = 0 on a grid, then polish with Newton–bisection.
@@ -68,7 +69,11 @@ pub fn flaccid_state(model: &CellModel) -> Option<FlaccidState> {
         for j in 1..=160 {
             let d = j as f64 * (std::f64::consts::FRAC_PI_2 * 0.999) / 160.0;
             for cand in [d, -d] {
-                let prev = if cand > 0.0 { cand - d / j as f64 } else { cand + d / j as f64 };
+                let prev = if cand > 0.0 {
+                    cand - d / j as f64
+                } else {
+                    cand + d / j as f64
+                };
                 let (fp, fc) = (residual(prev).0, residual(cand).0);
                 if fp == 0.0 || fp.signum() != fc.signum() {
                     lo = prev.min(cand);
@@ -101,7 +106,11 @@ pub fn flaccid_state(model: &CellModel) -> Option<FlaccidState> {
             hi = phi;
         }
         let newton = phi - f / df;
-        phi = if newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
+        phi = if newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
         if (f / df).abs() < 1e-17 {
             break;
         }
@@ -140,7 +149,10 @@ mod tests {
     #[test]
     fn symmetric_flaccid_cell_is_upright() {
         for theta in [0.0, 0.3, 1.0, std::f64::consts::FRAC_PI_2] {
-            let m = CellModel::new(&Cell::symmetric(0.5, 1e-4, theta).unwrap(), &Load::default());
+            let m = CellModel::new(
+                &Cell::symmetric(0.5, 1e-4, theta).unwrap(),
+                &Load::default(),
+            );
             let st = flaccid_state(&m).unwrap();
             assert_eq!(st.phi, 0.0);
             let th0 = std::f64::consts::FRAC_PI_2 - theta;

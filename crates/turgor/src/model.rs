@@ -180,7 +180,13 @@ fn wall_point(wp: &WallParams, p: f64, tt: f64, nn: f64, y: &[f64]) -> WallPoint
     let sp = wp.sigma * p;
     let q = tt * ct + nn * st + sp * (z * ct - x * st);
     let g = tt * st - nn * ct + sp * (x * ct + z * st);
-    WallPoint { st, ct, q, g, alpha: 1.0 + q / wp.stretching }
+    WallPoint {
+        st,
+        ct,
+        q,
+        g,
+        alpha: 1.0 + q / wp.stretching,
+    }
 }
 
 /// Axial stretch `α` of a wall at a state (MODEL.md §2).
@@ -191,13 +197,22 @@ pub fn stretch(model: &CellModel, wall: usize, y_wall: &[f64], forces: &Forces) 
 
 /// Derivatives of one wall's RHS with respect to its loads: `∂f/∂T`, `∂f/∂N` and the direct
 /// `∂f/∂p` (at fixed `T`, `N`).
-fn wall_load_derivatives(wp: &WallParams, pt: &WallPoint, y: &[f64]) -> ([f64; 4], [f64; 4], [f64; 4]) {
+fn wall_load_derivatives(
+    wp: &WallParams,
+    pt: &WallPoint,
+    y: &[f64],
+) -> ([f64; 4], [f64; 4], [f64; 4]) {
     let c = wp.half_length;
     let (x, z) = (y[0], y[1]);
     let inv_y = 1.0 / wp.stretching;
     let block = |dq: f64, dg: f64| {
         let da = dq * inv_y;
-        [c * da * pt.ct, c * da * pt.st, 0.0, c * (da * pt.g + pt.alpha * dg)]
+        [
+            c * da * pt.ct,
+            c * da * pt.st,
+            0.0,
+            c * (da * pt.g + pt.alpha * dg),
+        ]
     };
     let d_t = block(pt.ct, pt.st);
     let d_n = block(pt.st, -pt.ct);
@@ -261,7 +276,8 @@ impl BvpProblem for CellModel {
             let (d_t, d_n, _) = wall_load_derivatives(wp, &pt, yw);
             for r in 0..4 {
                 for j in 0..3 {
-                    dfdp[(o + r) * N_PARAMS + j] = d_t[r] * forces.dt[i][j] + d_n[r] * forces.dn[i][j];
+                    dfdp[(o + r) * N_PARAMS + j] =
+                        d_t[r] * forces.dt[i][j] + d_n[r] * forces.dn[i][j];
                 }
             }
         }
@@ -372,10 +388,30 @@ mod tests {
     use turgor_bvp::check_jacobians;
 
     fn asymmetric_model() -> CellModel {
-        let top = SurfaceWall { youngs_modulus: 2.0, thickness: 0.03, length: 1.2, clamp_angle: 0.4 };
-        let bottom = SurfaceWall { youngs_modulus: 1.0, thickness: 0.05, length: 0.9, clamp_angle: 1.1 };
-        let lateral = LateralWall { youngs_modulus: 1.5, thickness: 0.04, length: 0.6 };
-        CellModel::new(&Cell::new(top, bottom, lateral).unwrap(), &Load { pressure: 0.02, moment: 0.003 })
+        let top = SurfaceWall {
+            youngs_modulus: 2.0,
+            thickness: 0.03,
+            length: 1.2,
+            clamp_angle: 0.4,
+        };
+        let bottom = SurfaceWall {
+            youngs_modulus: 1.0,
+            thickness: 0.05,
+            length: 0.9,
+            clamp_angle: 1.1,
+        };
+        let lateral = LateralWall {
+            youngs_modulus: 1.5,
+            thickness: 0.04,
+            length: 0.6,
+        };
+        CellModel::new(
+            &Cell::new(top, bottom, lateral).unwrap(),
+            &Load {
+                pressure: 0.02,
+                moment: 0.003,
+            },
+        )
     }
 
     #[test]
@@ -396,7 +432,10 @@ mod tests {
             let d = ModelDerivative { model: m, datum };
             let h = 1e-6;
             let (mp, mm) = match datum {
-                Datum::Pressure => (m.with_pressure(m.pressure + h), m.with_pressure(m.pressure - h)),
+                Datum::Pressure => (
+                    m.with_pressure(m.pressure + h),
+                    m.with_pressure(m.pressure - h),
+                ),
                 Datum::Moment => (m.with_moment(m.moment + h), m.with_moment(m.moment - h)),
             };
             let mut an = [0.0; 8];
@@ -406,7 +445,11 @@ mod tests {
             mm.rhs(0.3, &y, &p, &mut fm);
             for r in 0..8 {
                 let fd = (fp[r] - fm[r]) / (2.0 * h);
-                assert!((an[r] - fd).abs() < 1e-7 * (1.0 + fd.abs()), "{datum:?} row {r}: {} vs {fd}", an[r]);
+                assert!(
+                    (an[r] - fd).abs() < 1e-7 * (1.0 + fd.abs()),
+                    "{datum:?} row {r}: {} vs {fd}",
+                    an[r]
+                );
             }
             let mut an = [0.0; 5];
             d.bc_right_dq(&y, &p, &mut an);
@@ -415,7 +458,10 @@ mod tests {
             mm.bc_right(&y, &p, &mut gm);
             for r in 0..5 {
                 let fd = (gp[r] - gm[r]) / (2.0 * h);
-                assert!((an[r] - fd).abs() < 1e-7 * (1.0 + fd.abs()), "{datum:?} bc row {r}");
+                assert!(
+                    (an[r] - fd).abs() < 1e-7 * (1.0 + fd.abs()),
+                    "{datum:?} bc row {r}"
+                );
             }
         }
     }

@@ -7,8 +7,8 @@ use crate::flaccid::{flaccid_guess, flaccid_state};
 use crate::model::{CellModel, Datum, ModelDerivative, PHI, W};
 use crate::walls::{Cell, Load};
 use turgor_bvp::{
-    continuation, solve_fixed_mesh, ContinuationError, ContinuationOptions, Family, Linearization, Solution,
-    SolverOptions, StepScale,
+    continuation, solve_fixed_mesh, ContinuationError, ContinuationOptions, Family, Linearization,
+    Solution, SolverOptions, StepScale,
 };
 
 /// Options of a solve.
@@ -26,7 +26,11 @@ pub struct SolveOptions {
 
 impl Default for SolveOptions {
     fn default() -> Self {
-        Self { tol: 1e-7, max_nodes: 20_000, initial_nodes: 21 }
+        Self {
+            tol: 1e-7,
+            max_nodes: 20_000,
+            initial_nodes: 21,
+        }
     }
 }
 
@@ -37,16 +41,28 @@ impl SolveOptions {
             return Err(InputError::range("tol", self.tol, "in [1e-13, 1e-2]"));
         }
         if self.max_nodes < 10 || self.max_nodes > 10_000_000 {
-            return Err(InputError::range("max_nodes", self.max_nodes as f64, "in [10, 1e7]"));
+            return Err(InputError::range(
+                "max_nodes",
+                self.max_nodes as f64,
+                "in [10, 1e7]",
+            ));
         }
         if self.initial_nodes < 3 || self.initial_nodes > self.max_nodes {
-            return Err(InputError::range("initial_nodes", self.initial_nodes as f64, "in [3, max_nodes]"));
+            return Err(InputError::range(
+                "initial_nodes",
+                self.initial_nodes as f64,
+                "in [3, max_nodes]",
+            ));
         }
         Ok(())
     }
 
     fn solver(&self) -> SolverOptions {
-        SolverOptions { tol: self.tol, max_nodes: self.max_nodes, ..SolverOptions::default() }
+        SolverOptions {
+            tol: self.tol,
+            max_nodes: self.max_nodes,
+            ..SolverOptions::default()
+        }
     }
 }
 
@@ -97,8 +113,9 @@ pub struct Equilibrium {
     /// Lateral-wall tension `T̃` (N/m).
     pub lateral_tension: f64,
     /// Estimated error of the outputs: the largest over `ŵ, t̂, Â, B̂_eff` (relative) and
-    /// `φ, κ̂_eff, ε_max` (absolute) of `|q_h − q_{h/2}|/15`, the Richardson estimate of the
-    /// error of the reported (bisected-mesh) values of this 4th-order method.
+    /// `φ, κ̂_eff, ε_max` (absolute) of `|q_h − q_{h/2}|/5`: three times the Richardson
+    /// estimate `|q_h − q_{h/2}|/15` of the error of the reported (bisected-mesh) values of
+    /// this 4th-order method (a safety factor; see the convergence-study tests).
     pub error_estimate: f64,
     /// Mesh nodes of the reported solution.
     pub nodes: usize,
@@ -169,14 +186,20 @@ impl Family for LoadFamily {
         }
     }
     fn derivative(&self, lambda: f64) -> ModelDerivative {
-        ModelDerivative { model: self.problem(lambda), datum: self.datum }
+        ModelDerivative {
+            model: self.problem(lambda),
+            datum: self.datum,
+        }
     }
 }
 
 /// Dimensionless `B = (dκ/dμ)⁻¹` of a converged solution at `μ = 0`.
 fn bending_stiffness(model: &CellModel, sol: &Solution) -> Result<f64, turgor_bvp::BvpError> {
     let mut lin = Linearization::new(model, sol)?;
-    let d = lin.sensitivity(&ModelDerivative { model: *model, datum: Datum::Moment });
+    let d = lin.sensitivity(&ModelDerivative {
+        model: *model,
+        datum: Datum::Moment,
+    });
     let (w, phi) = (sol.p[W], sol.p[PHI]);
     let dkappa = 2.0 * phi.cos() * d.dp[PHI] / w - 2.0 * phi.sin() * d.dp[W] / (w * w);
     Ok(1.0 / dkappa)
@@ -188,7 +211,12 @@ fn rel(a: f64, b: f64) -> f64 {
 
 /// Build the outputs from the adapted solution `coarse`: re-solve on the bisected mesh, report
 /// the bisected-mesh values with the Richardson error estimate.
-fn evaluate(cell: &Cell, model: &CellModel, coarse: &Solution, opts: &SolveOptions) -> Result<Equilibrium, Error> {
+fn evaluate(
+    cell: &Cell,
+    model: &CellModel,
+    coarse: &Solution,
+    opts: &SolveOptions,
+) -> Result<Equilibrium, Error> {
     let fail = |cause: turgor_bvp::BvpError| {
         Error::Convergence(ConvergenceError {
             what: "pressure",
@@ -200,11 +228,19 @@ fn evaluate(cell: &Cell, model: &CellModel, coarse: &Solution, opts: &SolveOptio
             suggestion: "tighten --tol so that the adapted mesh resolves the solution".into(),
         })
     };
-    let fine = solve_fixed_mesh(model, coarse.resample(coarse.bisected_mesh()), &opts.solver()).map_err(fail)?;
+    let fine = solve_fixed_mesh(
+        model,
+        coarse.resample(coarse.bisected_mesh()),
+        &opts.solver(),
+    )
+    .map_err(fail)?;
     let sc: Scalars = scalars(model, coarse);
     let sf: Scalars = scalars(model, &fine);
     let (bc, bf) = if model.moment == 0.0 {
-        (Some(bending_stiffness(model, coarse).map_err(fail)?), Some(bending_stiffness(model, &fine).map_err(fail)?))
+        (
+            Some(bending_stiffness(model, coarse).map_err(fail)?),
+            Some(bending_stiffness(model, &fine).map_err(fail)?),
+        )
     } else {
         (None, None)
     };
@@ -222,17 +258,27 @@ fn evaluate(cell: &Cell, model: &CellModel, coarse: &Solution, opts: &SolveOptio
     if let (Some(c), Some(f)) = (bc, bf) {
         err = err.max(rel(c, f));
     }
-    let error_estimate = err / 15.0;
+    // Richardson: the bisected-mesh error of a 4th-order method is ≈ |Δ|/15. Convergence
+    // studies show it can be up to 1.7× optimistic on coarse, pre-asymptotic meshes, so the
+    // reported estimate carries a safety factor of 3: |Δ|/5.
+    let error_estimate = err / 5.0;
 
     let lref = cell.mean_length();
     let yref = cell.mean_stretching_modulus();
     let ll = cell.lateral.length;
     let forces = model.forces(&fine.p);
     let b_eff = bf.map(|b| b * yref * lref * lref);
-    let b_eff_hat = if cell.is_symmetric() { b_eff.map(|b| b / cell.bending_modulus_scale()) } else { None };
+    let b_eff_hat = if cell.is_symmetric() {
+        b_eff.map(|b| b / cell.bending_modulus_scale())
+    } else {
+        None
+    };
     let out = Equilibrium {
         cell: *cell,
-        load: Load { pressure: model.pressure * yref / lref, moment: model.moment * yref * lref },
+        load: Load {
+            pressure: model.pressure * yref / lref,
+            moment: model.moment * yref * lref,
+        },
         pressure_hat: model.pressure,
         moment_hat: model.moment * lref / ll,
         phi: sf.phi,
@@ -255,7 +301,10 @@ fn evaluate(cell: &Cell, model: &CellModel, coarse: &Solution, opts: &SolveOptio
         model: *model,
         solution: fine,
     };
-    let finite = out.record().iter().all(|(_, v)| v.is_none_or(f64::is_finite));
+    let finite = out
+        .record()
+        .iter()
+        .all(|(_, v)| v.is_none_or(f64::is_finite));
     if !finite {
         return Err(fail(turgor_bvp::BvpError::NonFinite));
     }
@@ -339,14 +388,27 @@ fn moment_options(opts: &SolveOptions, target: f64) -> ContinuationOptions {
 }
 
 /// Continue from `(model at μ = 0, sol)` in moment to `moment` (dimensionless), if non-zero.
-fn apply_moment(model: &CellModel, sol: &Solution, moment: f64, opts: &SolveOptions) -> Result<(CellModel, Solution), Error> {
+fn apply_moment(
+    model: &CellModel,
+    sol: &Solution,
+    moment: f64,
+    opts: &SolveOptions,
+) -> Result<(CellModel, Solution), Error> {
     if moment == 0.0 {
         return Ok((*model, sol.clone()));
     }
-    let family = LoadFamily { base: *model, datum: Datum::Moment };
-    let end = continuation(&family, sol.clone(), 0.0, &[moment], &moment_options(opts, moment), |_, _, _, _| {
-        Ok::<(), Error>(())
-    })
+    let family = LoadFamily {
+        base: *model,
+        datum: Datum::Moment,
+    };
+    let end = continuation(
+        &family,
+        sol.clone(),
+        0.0,
+        &[moment],
+        &moment_options(opts, moment),
+        |_, _, _, _| Ok::<(), Error>(()),
+    )
     .map_err(|e| convergence_error(e, Datum::Moment).unwrap_or_else(|c| c))?;
     Ok((model.with_moment(moment), end))
 }
@@ -382,7 +444,11 @@ pub fn sweep_pressures(
     cell.validate()?;
     opts.validate()?;
     for &p in pressures {
-        Load { pressure: p, moment }.validate()?;
+        Load {
+            pressure: p,
+            moment,
+        }
+        .validate()?;
     }
     if pressures.windows(2).any(|w| w[1] < w[0]) {
         return Err(InputError::Config("sweep pressures must be non-decreasing".into()).into());
@@ -402,10 +468,18 @@ pub fn sweep_pressures(
     if zeros == targets.len() {
         return Ok(());
     }
-    let family = LoadFamily { base: model0, datum: Datum::Pressure };
-    continuation(&family, flaccid, 0.0, &targets[zeros..], &pressure_options(opts), |_, _, sol, problem| {
-        emit(problem, sol)
-    })
+    let family = LoadFamily {
+        base: model0,
+        datum: Datum::Pressure,
+    };
+    continuation(
+        &family,
+        flaccid,
+        0.0,
+        &targets[zeros..],
+        &pressure_options(opts),
+        |_, _, sol, problem| emit(problem, sol),
+    )
     .map_err(|e| convergence_error(e, Datum::Pressure).unwrap_or_else(|c| c))?;
     Ok(())
 }

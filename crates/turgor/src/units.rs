@@ -54,7 +54,14 @@ impl Kind {
                 ("nm", 1e-9),
             ],
             Kind::Angle => &[("rad", 1.0), ("deg", PI / 180.0), ("°", PI / 180.0)],
-            Kind::Force => &[("N", 1.0), ("mN", 1e-3), ("uN", 1e-6), ("µN", 1e-6), ("μN", 1e-6), ("kN", 1e3)],
+            Kind::Force => &[
+                ("N", 1.0),
+                ("mN", 1e-3),
+                ("uN", 1e-6),
+                ("µN", 1e-6),
+                ("μN", 1e-6),
+                ("kN", 1e3),
+            ],
         }
     }
 }
@@ -116,7 +123,11 @@ fn parse_pi_multiple(parameter: &str, text: &str) -> Option<Result<f64, InputErr
 pub fn parse_quantity(parameter: &str, text: &str, kind: Kind) -> Result<f64, InputError> {
     let t = text.trim();
     if t.is_empty() {
-        return Err(InputError::Parse { parameter: parameter.into(), value: text.into(), reason: "empty value".into() });
+        return Err(InputError::Parse {
+            parameter: parameter.into(),
+            value: text.into(),
+            reason: "empty value".into(),
+        });
     }
     if kind == Kind::Angle {
         if let Some(r) = parse_pi_multiple(parameter, t) {
@@ -140,12 +151,18 @@ pub fn parse_quantity(parameter: &str, text: &str, kind: Kind) -> Result<f64, In
     match best {
         Some((u, f)) => Ok(parse_number(parameter, text, &t[..t.len() - u.len()])? * f),
         None => parse_number(parameter, text, t).map_err(|e| match e {
-            InputError::Parse { parameter, value, .. } => {
+            InputError::Parse {
+                parameter, value, ..
+            } => {
                 let names: Vec<&str> = kind.units().iter().map(|(u, _)| *u).collect();
                 InputError::Parse {
                     parameter,
                     value,
-                    reason: format!("expected a number in {} or with a unit ({})", kind.si(), names.join(", ")),
+                    reason: format!(
+                        "expected a number in {} or with a unit ({})",
+                        kind.si(),
+                        names.join(", ")
+                    ),
                 }
             }
             other => other,
@@ -164,7 +181,10 @@ mod tests {
 
     #[test]
     fn quantities_with_units() {
-        assert_eq!(parse_quantity("E", "0.65 MPa", Kind::Pressure).unwrap(), 0.65e6);
+        assert_eq!(
+            parse_quantity("E", "0.65 MPa", Kind::Pressure).unwrap(),
+            0.65e6
+        );
         assert_eq!(parse_quantity("E", "9000MPa", Kind::Pressure).unwrap(), 9e9);
         assert_eq!(parse_quantity("p", "10 kPa", Kind::Pressure).unwrap(), 1e4);
         assert!((parse_quantity("h", "50 um", Kind::Length).unwrap() - 50e-6).abs() < 1e-20);

@@ -33,7 +33,11 @@ impl SurfaceWall {
         require_positive(&format!("{name}.L"), self.length)?;
         let t = self.clamp_angle;
         if !(t.is_finite() && (0.0..=FRAC_PI_2).contains(&t)) {
-            return Err(InputError::range(format!("{name}.theta"), t, "in [0, π/2] (radians)"));
+            return Err(InputError::range(
+                format!("{name}.theta"),
+                t,
+                "in [0, π/2] (radians)",
+            ));
         }
         Ok(())
     }
@@ -70,8 +74,16 @@ pub struct Cell {
 
 impl Cell {
     /// A validated cell.
-    pub fn new(top: SurfaceWall, bottom: SurfaceWall, lateral: LateralWall) -> Result<Self, InputError> {
-        let cell = Self { top, bottom, lateral };
+    pub fn new(
+        top: SurfaceWall,
+        bottom: SurfaceWall,
+        lateral: LateralWall,
+    ) -> Result<Self, InputError> {
+        let cell = Self {
+            top,
+            bottom,
+            lateral,
+        };
         cell.validate()?;
         Ok(cell)
     }
@@ -88,11 +100,24 @@ impl Cell {
             return Err(InputError::range("theta", theta, "in [0, π/2] (radians)"));
         }
         if bending > 1.0 {
-            return Err(InputError::range("bending", bending, "in (0, 1] (ℬ = h²/(12 L²))"));
+            return Err(InputError::range(
+                "bending",
+                bending,
+                "in (0, 1] (ℬ = h²/(12 L²))",
+            ));
         }
         let h = (12.0 * bending).sqrt();
-        let wall = SurfaceWall { youngs_modulus: 1.0 / h, thickness: h, length: 1.0, clamp_angle: theta };
-        let lateral = LateralWall { youngs_modulus: 1.0 / h, thickness: h, length: aspect };
+        let wall = SurfaceWall {
+            youngs_modulus: 1.0 / h,
+            thickness: h,
+            length: 1.0,
+            clamp_angle: theta,
+        };
+        let lateral = LateralWall {
+            youngs_modulus: 1.0 / h,
+            thickness: h,
+            length: aspect,
+        };
         Cell::new(wall, wall, lateral)
     }
 
@@ -116,7 +141,11 @@ impl Cell {
 
     /// Same cell with top and bottom exchanged (flips `φ` and `κ_eff`).
     pub fn flipped(&self) -> Self {
-        Self { top: self.bottom, bottom: self.top, lateral: self.lateral }
+        Self {
+            top: self.bottom,
+            bottom: self.top,
+            lateral: self.lateral,
+        }
     }
 
     /// Mean relaxed surface-wall length `L̄ = (L₊ + L₋)/2`: the reference length (MODEL.md §5).
@@ -199,10 +228,18 @@ mod tests {
         let e = Cell::symmetric(0.5, f64::NAN, 0.3).unwrap_err();
         assert!(e.to_string().contains("bending"), "{e}");
         let e = Cell::symmetric(0.5, 1e-4, 2.0).unwrap_err();
-        assert!(e.to_string().contains("theta") && e.to_string().contains("π/2"), "{e}");
+        assert!(
+            e.to_string().contains("theta") && e.to_string().contains("π/2"),
+            "{e}"
+        );
         let mut c = Cell::symmetric(0.5, 1e-4, 0.3).unwrap();
         c.lateral.thickness = 0.0;
         assert!(c.validate().unwrap_err().to_string().contains("lateral.h"));
-        assert!(Load { pressure: -1.0, moment: 0.0 }.validate().is_err());
+        assert!(Load {
+            pressure: -1.0,
+            moment: 0.0
+        }
+        .validate()
+        .is_err());
     }
 }

@@ -2,15 +2,26 @@
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, FRAC_PI_8};
 use turgor::asymptotics::{
-    flaccid_area, flaccid_bending_modulus_theta0, flaccid_width, theta_max, turgid_bending_modulus_hat,
+    flaccid_area, flaccid_bending_modulus_theta0, flaccid_width, theta_max,
+    turgid_bending_modulus_hat,
 };
 use turgor::model::{PHI, T, W};
-use turgor::{solve, sweep_pressures, Cell, Equilibrium, LateralWall, Load, SolveOptions, SurfaceWall};
+use turgor::{
+    solve, sweep_pressures, Cell, Equilibrium, LateralWall, Load, SolveOptions, SurfaceWall,
+};
 
 fn sym(aspect: f64, bending: f64, theta: f64, p: f64, mu_hat: f64) -> Equilibrium {
     let cell = Cell::symmetric(aspect, bending, theta).unwrap();
     // μ = μ̂ Y 𝒜 L with Y = L = 1.
-    solve(&cell, &Load { pressure: p, moment: mu_hat * aspect }, &SolveOptions::default()).unwrap()
+    solve(
+        &cell,
+        &Load {
+            pressure: p,
+            moment: mu_hat * aspect,
+        },
+        &SolveOptions::default(),
+    )
+    .unwrap()
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -33,8 +44,18 @@ fn flaccid_cells_are_circular_arcs() {
             assert!((y[6] + th0 * (1.0 - s)).abs() < 1e-12);
             assert!((y[3] + 1e-4 * th0 / 0.5).abs() < 1e-15);
         }
-        assert!(rel(eq.w_hat, flaccid_width(theta)) < 1e-9, "ŵ₀ {} vs {}", eq.w_hat, flaccid_width(theta));
-        assert!(rel(eq.area_hat, flaccid_area(theta, 0.5)) < 1e-9, "Â₀ {} vs {}", eq.area_hat, flaccid_area(theta, 0.5));
+        assert!(
+            rel(eq.w_hat, flaccid_width(theta)) < 1e-9,
+            "ŵ₀ {} vs {}",
+            eq.w_hat,
+            flaccid_width(theta)
+        );
+        assert!(
+            rel(eq.area_hat, flaccid_area(theta, 0.5)) < 1e-9,
+            "Â₀ {} vs {}",
+            eq.area_hat,
+            flaccid_area(theta, 0.5)
+        );
         assert!(eq.strain_max == 0.0);
     }
 }
@@ -58,7 +79,10 @@ fn theta_max_separates_shrinking_from_expanding() {
     };
     let (above, at, below) = (dw(tm + 0.1), dw(tm), dw(tm - 0.1));
     assert!(above < 0.0 && below > 0.0, "dŵ/d𝒫 = {above}, {below}");
-    assert!(at.abs() < 0.01 * above.abs().min(below), "dŵ/d𝒫: {above}, at Θ_max {at}, {below}");
+    assert!(
+        at.abs() < 0.01 * above.abs().min(below),
+        "dŵ/d𝒫: {above}, at Θ_max {at}, {below}"
+    );
 }
 
 #[test]
@@ -66,11 +90,19 @@ fn flaccid_bending_modulus_limits() {
     // Θ = π/2: B̂_eff⁰ = 1 by the choice of scale.
     for (a, b) in [(0.5, 1e-4), (1.0, 1e-3)] {
         let eq = sym(a, b, FRAC_PI_2, 0.0, 0.0);
-        assert!((eq.b_eff_hat.unwrap() - 1.0).abs() < 1e-10, "{}", eq.b_eff_hat.unwrap());
+        assert!(
+            (eq.b_eff_hat.unwrap() - 1.0).abs() < 1e-10,
+            "{}",
+            eq.b_eff_hat.unwrap()
+        );
         // Θ = 0: 4π(π² + 4/𝒜)ℬ/(π⁴ℬ + π² − 8).
         let eq = sym(a, b, 0.0, 0.0, 0.0);
         let exact = flaccid_bending_modulus_theta0(a, b);
-        assert!(rel(eq.b_eff_hat.unwrap(), exact) < 1e-8, "{} vs {exact}", eq.b_eff_hat.unwrap());
+        assert!(
+            rel(eq.b_eff_hat.unwrap(), exact) < 1e-8,
+            "{} vs {exact}",
+            eq.b_eff_hat.unwrap()
+        );
         // ... and the numerical B̂_eff tends to it as 𝒫 → 0.
         let small = sym(a, b, 0.0, 1e-9, 0.0).b_eff_hat.unwrap();
         assert!(rel(small, exact) < 1e-5, "{small} vs {exact}");
@@ -102,15 +134,52 @@ fn turgid_asymptote_is_approached_like_sqrt_bending_over_pressure() {
 #[test]
 fn plant_cell_of_hofhuis() {
     // §IV.A: h = 0.2 µm, L = 50 µm, 𝒜 = 0.4, p = 0.65 MPa, E = 9000 MPa, Θ = π/2.
-    let wall = SurfaceWall { youngs_modulus: 9000e6, thickness: 0.2e-6, length: 50e-6, clamp_angle: FRAC_PI_2 };
-    let lateral = LateralWall { youngs_modulus: 9000e6, thickness: 0.2e-6, length: 20e-6 };
+    let wall = SurfaceWall {
+        youngs_modulus: 9000e6,
+        thickness: 0.2e-6,
+        length: 50e-6,
+        clamp_angle: FRAC_PI_2,
+    };
+    let lateral = LateralWall {
+        youngs_modulus: 9000e6,
+        thickness: 0.2e-6,
+        length: 20e-6,
+    };
     let cell = Cell::new(wall, wall, lateral).unwrap();
-    let eq = solve(&cell, &Load { pressure: 0.65e6, moment: 0.0 }, &SolveOptions::default()).unwrap();
+    let eq = solve(
+        &cell,
+        &Load {
+            pressure: 0.65e6,
+            moment: 0.0,
+        },
+        &SolveOptions::default(),
+    )
+    .unwrap();
     assert!((eq.w_hat - 0.83).abs() < 0.005, "R_len = ŵ₀ = {}", eq.w_hat);
-    assert!((eq.area_hat - 1.53).abs() < 0.01, "R_vol = Â₀ = {}", eq.area_hat);
+    assert!(
+        (eq.area_hat - 1.53).abs() < 0.01,
+        "R_vol = Â₀ = {}",
+        eq.area_hat
+    );
     // With (nearly) inextensible lateral walls Â₀ rounds to the paper's 1.53 (MODEL.md §6).
-    let stiff = Cell::new(wall, wall, LateralWall { youngs_modulus: 9000e6 * 1e6, ..lateral }).unwrap();
-    let eq = solve(&stiff, &Load { pressure: 0.65e6, moment: 0.0 }, &SolveOptions::default()).unwrap();
+    let stiff = Cell::new(
+        wall,
+        wall,
+        LateralWall {
+            youngs_modulus: 9000e6 * 1e6,
+            ..lateral
+        },
+    )
+    .unwrap();
+    let eq = solve(
+        &stiff,
+        &Load {
+            pressure: 0.65e6,
+            moment: 0.0,
+        },
+        &SolveOptions::default(),
+    )
+    .unwrap();
     assert!((eq.area_hat - 1.53).abs() < 0.005, "Â₀ = {}", eq.area_hat);
 }
 
@@ -135,13 +204,24 @@ fn exact_bending_modulus_matches_finite_difference() {
         // B̂ = ŵ μ̂ / (𝒜 φ) with the central difference of φ in μ̂.
         let dphi = (plus.phi - minus.phi) / (2.0 * h);
         let fd = eq.w_hat / (0.5 * dphi);
-        assert!(rel(eq.b_eff_hat.unwrap(), fd) < 1e-6, "Θ={theta} 𝒫={p}: {} vs {fd}", eq.b_eff_hat.unwrap());
+        assert!(
+            rel(eq.b_eff_hat.unwrap(), fd) < 1e-6,
+            "Θ={theta} 𝒫={p}: {} vs {fd}",
+            eq.b_eff_hat.unwrap()
+        );
     }
 }
 
 fn general(top: SurfaceWall, bottom: SurfaceWall, lateral: LateralWall, p: f64) -> Equilibrium {
-    solve(&Cell::new(top, bottom, lateral).unwrap(), &Load { pressure: p, moment: 0.0 }, &SolveOptions::default())
-        .unwrap()
+    solve(
+        &Cell::new(top, bottom, lateral).unwrap(),
+        &Load {
+            pressure: p,
+            moment: 0.0,
+        },
+        &SolveOptions::default(),
+    )
+    .unwrap()
 }
 
 #[test]
@@ -150,8 +230,17 @@ fn equal_walls_in_physical_units_reproduce_the_symmetric_cell() {
     let l = 50e-6;
     let h = l * (12e-4f64).sqrt();
     let e = 200e6;
-    let wall = SurfaceWall { youngs_modulus: e, thickness: h, length: l, clamp_angle: 3.0 * FRAC_PI_8 };
-    let lateral = LateralWall { youngs_modulus: e, thickness: h, length: 0.5 * l };
+    let wall = SurfaceWall {
+        youngs_modulus: e,
+        thickness: h,
+        length: l,
+        clamp_angle: 3.0 * FRAC_PI_8,
+    };
+    let lateral = LateralWall {
+        youngs_modulus: e,
+        thickness: h,
+        length: 0.5 * l,
+    };
     let p_hat = 0.05;
     let p = p_hat * e * h / l;
     let eq = general(wall, wall, lateral, p);
@@ -162,25 +251,60 @@ fn equal_walls_in_physical_units_reproduce_the_symmetric_cell() {
     assert!(rel(eq.area_hat, reference.area_hat) < 1e-10);
     assert!(rel(eq.b_eff_hat.unwrap(), reference.b_eff_hat.unwrap()) < 1e-9);
     assert!(rel(eq.w, reference.w_hat * l) < 1e-10);
-    assert!(rel(eq.b_eff.unwrap(), reference.b_eff_hat.unwrap() * 0.5 * e * h * (0.5 * l).powi(2)) < 1e-9);
+    assert!(
+        rel(
+            eq.b_eff.unwrap(),
+            reference.b_eff_hat.unwrap() * 0.5 * e * h * (0.5 * l).powi(2)
+        ) < 1e-9
+    );
 }
 
 #[test]
 fn swapping_top_and_bottom_flips_the_curvature() {
-    let top = SurfaceWall { youngs_modulus: 2.0e6, thickness: 1e-3, length: 20e-3, clamp_angle: FRAC_PI_4 };
+    let top = SurfaceWall {
+        youngs_modulus: 2.0e6,
+        thickness: 1e-3,
+        length: 20e-3,
+        clamp_angle: FRAC_PI_4,
+    };
     let cases = [
-        SurfaceWall { youngs_modulus: 1.0e6, ..top },                      // R_E
-        SurfaceWall { thickness: 1.5e-3, ..top },                          // R_h
-        SurfaceWall { length: 24e-3, ..top },                              // R_L
-        SurfaceWall { clamp_angle: 0.3, ..top },                           // R_Θ
-        SurfaceWall { clamp_angle: FRAC_PI_2, length: 18e-3, ..top },      // mixed
+        SurfaceWall {
+            youngs_modulus: 1.0e6,
+            ..top
+        }, // R_E
+        SurfaceWall {
+            thickness: 1.5e-3,
+            ..top
+        }, // R_h
+        SurfaceWall {
+            length: 24e-3,
+            ..top
+        }, // R_L
+        SurfaceWall {
+            clamp_angle: 0.3,
+            ..top
+        }, // R_Θ
+        SurfaceWall {
+            clamp_angle: FRAC_PI_2,
+            length: 18e-3,
+            ..top
+        }, // mixed
     ];
-    let lateral = LateralWall { youngs_modulus: 1.5e6, thickness: 1e-3, length: 10e-3 };
+    let lateral = LateralWall {
+        youngs_modulus: 1.5e6,
+        thickness: 1e-3,
+        length: 10e-3,
+    };
     for bottom in cases {
         for p in [0.0, 2e3] {
             let a = general(top, bottom, lateral, p);
             let b = general(bottom, top, lateral, p);
-            assert!((a.phi + b.phi).abs() < 1e-12, "{bottom:?} p={p}: φ {} vs {}", a.phi, b.phi);
+            assert!(
+                (a.phi + b.phi).abs() < 1e-12,
+                "{bottom:?} p={p}: φ {} vs {}",
+                a.phi,
+                b.phi
+            );
             assert!((a.kappa_eff + b.kappa_eff).abs() < 1e-9 * a.kappa_eff.abs().max(1.0));
             assert!(rel(a.w, b.w) < 1e-12 && rel(a.area, b.area) < 1e-11);
         }
@@ -191,9 +315,23 @@ fn swapping_top_and_bottom_flips_the_curvature() {
 fn residual_and_balances_hold_at_the_solution() {
     // The solution satisfies the closing relations and the boundary conditions exactly
     // (to round-off), independently of the solver's bookkeeping.
-    let top = SurfaceWall { youngs_modulus: 2.0, thickness: 0.02, length: 1.1, clamp_angle: 0.5 };
-    let bottom = SurfaceWall { youngs_modulus: 1.0, thickness: 0.03, length: 0.9, clamp_angle: 1.3 };
-    let lateral = LateralWall { youngs_modulus: 1.2, thickness: 0.025, length: 0.5 };
+    let top = SurfaceWall {
+        youngs_modulus: 2.0,
+        thickness: 0.02,
+        length: 1.1,
+        clamp_angle: 0.5,
+    };
+    let bottom = SurfaceWall {
+        youngs_modulus: 1.0,
+        thickness: 0.03,
+        length: 0.9,
+        clamp_angle: 1.3,
+    };
+    let lateral = LateralWall {
+        youngs_modulus: 1.2,
+        thickness: 0.025,
+        length: 0.5,
+    };
     let eq = general(top, bottom, lateral, 0.01);
     let sol = eq.solution();
     let (w, phi, t) = (sol.p[W], sol.p[PHI], sol.p[T]);
@@ -220,10 +358,17 @@ fn convergence_study() {
         (0.1, 1e-2, 1.2, 0.3),
     ];
     let loose = SolveOptions::default();
-    let tight = SolveOptions { tol: loose.tol * 1e-2, max_nodes: 200_000, ..loose };
+    let tight = SolveOptions {
+        tol: loose.tol * 1e-2,
+        max_nodes: 200_000,
+        ..loose
+    };
     for (a, b, th, p) in cases {
         let cell = Cell::symmetric(a, b, th).unwrap();
-        let load = Load { pressure: p, moment: 0.0 };
+        let load = Load {
+            pressure: p,
+            moment: 0.0,
+        };
         let x = solve(&cell, &load, &loose).unwrap();
         let y = solve(&cell, &load, &tight).unwrap();
         let diffs = [
@@ -235,7 +380,11 @@ fn convergence_study() {
         ];
         let worst = diffs.iter().copied().fold(0.0, f64::max);
         // Round-off floor of the comparison: ~1e-13 for these O(1) quantities.
-        assert!(worst <= x.error_estimate + y.error_estimate + 1e-13, "{a} {b} {th} {p}: moved {worst:e}, claimed {:e}", x.error_estimate);
+        assert!(
+            worst <= x.error_estimate + y.error_estimate + 1e-13,
+            "{a} {b} {th} {p}: moved {worst:e}, claimed {:e}",
+            x.error_estimate
+        );
         assert!(worst < 1e-8, "{a} {b} {th} {p}: moved {worst:e}");
         assert!(x.error_estimate < 1e-8);
     }
@@ -253,7 +402,15 @@ fn sweep_equals_independent_solves() {
     .unwrap();
     assert_eq!(rows.len(), 4);
     for (row, &p) in rows.iter().zip(&pressures) {
-        let single = solve(&cell, &Load { pressure: p, moment: 0.0 }, &SolveOptions::default()).unwrap();
+        let single = solve(
+            &cell,
+            &Load {
+                pressure: p,
+                moment: 0.0,
+            },
+            &SolveOptions::default(),
+        )
+        .unwrap();
         assert!(rel(row.w_hat, single.w_hat) < 1e-9);
         assert!(rel(row.b_eff_hat.unwrap(), single.b_eff_hat.unwrap()) < 1e-8);
     }
@@ -266,9 +423,63 @@ fn corners_of_the_parameter_box_converge() {
             for th in [0.0, FRAC_PI_2] {
                 for p in [0.0, 1.0] {
                     let eq = sym(a, b, th, p, 0.0);
-                    assert!(eq.error_estimate < 1e-8, "{a} {b} {th} {p}: {}", eq.error_estimate);
-                    assert!(eq.record().iter().all(|(_, v)| v.is_none_or(f64::is_finite)));
+                    assert!(
+                        eq.error_estimate < 1e-8,
+                        "{a} {b} {th} {p}: {}",
+                        eq.error_estimate
+                    );
+                    assert!(eq
+                        .record()
+                        .iter()
+                        .all(|(_, v)| v.is_none_or(f64::is_finite)));
                 }
+            }
+        }
+    }
+}
+
+/// The error estimate is honest: on sweeps solved with a loose tolerance, the distance to a
+/// much tighter solution never exceeds the claimed error.
+#[test]
+fn error_estimate_bounds_the_actual_error() {
+    let pressures: Vec<f64> = (0..7).map(|i| 10f64.powf(-6.0 + i as f64)).collect();
+    let run = |theta: f64, tol: f64| {
+        let mut rows = vec![];
+        let opts = SolveOptions {
+            tol,
+            max_nodes: 200_000,
+            ..SolveOptions::default()
+        };
+        sweep_pressures(
+            &Cell::symmetric(0.5, 1e-4, theta).unwrap(),
+            &pressures,
+            0.0,
+            &opts,
+            |e| {
+                rows.push(e);
+                Ok(())
+            },
+        )
+        .unwrap();
+        rows
+    };
+    for theta in [FRAC_PI_2, FRAC_PI_4, 0.0] {
+        for tol in [1e-4, 1e-5] {
+            for (x, y) in run(theta, tol).iter().zip(run(theta, 1e-9)) {
+                let actual = [
+                    rel(x.w_hat, y.w_hat),
+                    rel(x.t_hat, y.t_hat),
+                    rel(x.area_hat, y.area_hat),
+                    rel(x.b_eff_hat.unwrap(), y.b_eff_hat.unwrap()),
+                ]
+                .into_iter()
+                .fold(0.0, f64::max);
+                assert!(
+                    actual <= x.error_estimate + 1e-13,
+                    "Θ={theta} 𝒫={} tol={tol}: actual {actual:e} > estimate {:e}",
+                    x.pressure_hat,
+                    x.error_estimate
+                );
             }
         }
     }

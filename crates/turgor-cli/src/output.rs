@@ -1,0 +1,206 @@
+//! Output formats: a readable table, JSON, CSV, wall-profile CSV; atomic file writes.
+
+use crate::{CliError, Mode};
+use serde_json::{Map, Value};
+use std::io::Write;
+use std::path::Path;
+use turgor::equilibrium::Shape;
+use turgor::Equilibrium;
+
+/// Keys that are dimensional (SI): reported for config-file cells only.
+const DIMENSIONAL: [&str; 12] = [
+    "p",
+    "mu",
+    "w",
+    "t",
+    "area",
+    "kappa_eff",
+    "b_eff",
+    "tension_top",
+    "tension_bottom",
+    "shear_top",
+    "shear_bottom",
+    "lateral_tension",
+];
+
+/// The output fields of an equilibrium for a mode, in order: `(key, value)`, `None` where
+/// the quantity is not defined (e.g. `b_eff_hat` at non-zero moment).
+pub fn fields(eq: &Equilibrium, mode: Mode) -> Vec<(&'static str, Option<f64>)> {
+    let mut out: Vec<(&'static str, Option<f64>)> = Vec::new();
+    out.push(("theta", Some(eq.cell.top.clamp_angle)));
+    match mode {
+        Mode::Symmetric { aspect, bending } => {
+            out.push(("aspect", Some(aspect)));
+            out.push(("bending", Some(bending)));
+            out.extend(
+                eq.record()
+                    .into_iter()
+                    .filter(|(k, _)| !DIMENSIONAL.contains(k)),
+            );
+        }
+        Mode::Physical => {
+            out.push(("theta_bottom", Some(eq.cell.bottom.clamp_angle)));
+            out.extend(eq.record());
+        }
+    }
+    out
+}
+
+fn describe(key: &str) -> &'static str {
+    match key {
+        "theta" => "clamping angle Θ (top wall) [rad]",
+        "theta_bottom" => "clamping angle Θ₋ of the bottom wall [rad]",
+        "aspect" => "aspect ratio 𝒜 = L_L/L",
+        "bending" => "bending parameter ℬ = B/(Y L²)",
+        "pressure" => "dimensionless pressure 𝒫 = p L̄/Ȳ",
+        "moment" => "dimensionless moment μ̂ = μ/(Ȳ L_L)",
+        "phi" => "lateral-wall angle φ [rad]",
+        "t_hat" => "lateral-wall length t̂ = t/L_L",
+        "w_hat" => "cell width ŵ = w/L̄",
+        "area_hat" => "enclosed area Â = A/(L_L L̄)",
+        "strain_max" => "maximal wall strain ε_max = max|α − 1|",
+        "kappa_eff_hat" => "effective curvature κ̂_eff = L_L κ_eff",
+        "b_eff_hat" => "effective bending modulus B̂_eff = B_eff/(Y L_L²/2)",
+        "error_estimate" => "estimated error of the outputs (relative; φ, κ̂, ε absolute)",
+        "p" => "pressure [Pa]",
+        "mu" => "applied moment per unit depth [N]",
+        "w" => "cell width [m]",
+        "t" => "lateral-wall length [m]",
+        "area" => "enclosed area per unit depth [m²]",
+        "kappa_eff" => "effective curvature [1/m]",
+        "b_eff" => "effective bending modulus (dκ_eff/dμ)⁻¹ [N·m]",
+        "tension_top" => "horizontal force T₊ on the top wall [N/m]",
+        "tension_bottom" => "horizontal force T₋ on the bottom wall [N/m]",
+        "shear_top" => "vertical force N₊ on the top wall [N/m]",
+        "shear_bottom" => "vertical force N₋ on the bottom wall [N/m]",
+        "lateral_tension" => "lateral-wall tension T̃ [N/m]",
+        "nodes" => "mesh nodes",
+        _ => "",
+    }
+}
+
+/// A readable table: one line per output.
+pub fn table(eq: &Equilibrium, mode: Mode) -> String {
+    let mut s = String::new();
+    for (k, v) in fields(eq, mode) {
+        let val = match v {
+            Some(x) if k == "nodes" => format!("{x:.0}"),
+            Some(x) => format!("{x:.12e}"),
+            None => "—".to_string(),
+        };
+        s.push_str(&format!("{k:<16} {val:>20}  {}\n", describe(k)));
+    }
+    s
+}
+
+/// A JSON object of the outputs (undefined quantities omitted).
+pub fn json_object(eq: &Equilibrium, mode: Mode) -> Value {
+    let mut m = Map::new();
+    for (k, v) in fields(eq, mode) {
+        if let Some(x) = v {
+            let val = if k == "nodes" {
+                Value::from(x as u64)
+            } else {
+                Value::from(x)
+            };
+            m.insert(k.to_string(), val);
+        }
+    }
+    Value::Object(m)
+}
+
+/// CSV of sweep rows: a header of keys, one row per state, empty cells where undefined.
+pub fn write_csv(
+    w: &mut dyn Write,
+    rows: &[(f64, Equilibrium)],
+    mode: Mode,
+) -> std::io::Result<()> {
+    let mut wr = csv::Writer::from_writer(w);
+    let mut header_done = false;
+    for (_, eq) in rows {
+        let f = fields(eq, mode);
+        if !header_done {
+            wr.write_record(f.iter().map(|(k, _)| *k))?;
+            header_done = true;
+        }
+        wr.write_record(f.iter().map(|(k, v)| match v {
+            Some(x) if *k == "nodes" => format!("{x:.0}"),
+            Some(x) => format!("{x:e}"),
+            None => String::new(),
+        }))?;
+    }
+    wr.flush()?;
+    Ok(())
+}
+
+/// A JSON array of sweep rows.
+pub fn write_json_rows(
+    w: &mut dyn Write,
+    rows: &[(f64, Equilibrium)],
+    mode: Mode,
+) -> std::io::Result<()> {
+    let arr: Vec<Value> = rows.iter().map(|(_, eq)| json_object(eq, mode)).collect();
+    serde_json::to_writer_pretty(&mut *w, &arr)?;
+    writeln!(w)
+}
+
+/// Wall profiles as CSV: `wall,s,x,z,theta,alpha,moment` (SI units; for the dimensionless
+/// symmetric cell, units of L and Y).
+pub fn write_shape(w: &mut dyn Write, shape: &Shape) -> std::io::Result<()> {
+    let mut wr = csv::Writer::from_writer(w);
+    wr.write_record(["wall", "s", "x", "z", "theta", "alpha", "moment"])?;
+    for (name, prof) in [("top", &shape.top), ("bottom", &shape.bottom)] {
+        for i in 0..prof.s.len() {
+            wr.write_record([
+                name.to_string(),
+                format!("{:e}", prof.s[i]),
+                format!("{:e}", prof.x[i]),
+                format!("{:e}", prof.z[i]),
+                format!("{:e}", prof.theta[i]),
+                format!("{:e}", prof.alpha[i]),
+                format!("{:e}", prof.moment[i]),
+            ])?;
+        }
+    }
+    for (name, ends) in [
+        ("lateral_left", &shape.left_lateral),
+        ("lateral_right", &shape.right_lateral),
+    ] {
+        for (j, end) in ends.iter().enumerate() {
+            wr.write_record([
+                name.to_string(),
+                format!("{j}"),
+                format!("{:e}", end[0]),
+                format!("{:e}", end[1]),
+                String::new(),
+                String::new(),
+                String::new(),
+            ])?;
+        }
+    }
+    wr.flush()?;
+    Ok(())
+}
+
+/// Write a file atomically: into a temporary file beside it, renamed into place only when
+/// complete, so that a failed run leaves no half-written file.
+pub fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), CliError> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let err = |e: &dyn std::fmt::Display| {
+        CliError::Output(format!("cannot write {}: {e}", path.display()))
+    };
+    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| err(&e))?;
+    {
+        let mut buf = std::io::BufWriter::new(tmp.as_file_mut());
+        write(&mut buf).map_err(|e| err(&e))?;
+        buf.flush().map_err(|e| err(&e))?;
+    }
+    tmp.persist(path).map_err(|e| err(&e.error))?;
+    Ok(())
+}

@@ -1,0 +1,347 @@
+//! Command-line integration tests: outputs, files and errors (exit codes 0 / 1 / 2).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn turgor(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_turgor"))
+        .args(args)
+        .env("CI", "1")
+        .output()
+        .expect("runs turgor")
+}
+
+fn examples() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
+}
+
+fn json(out: &Output) -> serde_json::Value {
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("valid JSON")
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).to_string()
+}
+
+#[test]
+fn solve_prints_a_table_by_default() {
+    let out = turgor(&["solve"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    for key in [
+        "phi",
+        "t_hat",
+        "w_hat",
+        "area_hat",
+        "strain_max",
+        "kappa_eff_hat",
+        "b_eff_hat",
+        "error_estimate",
+    ] {
+        assert!(
+            text.lines().any(|l| l.starts_with(key)),
+            "missing {key} in\n{text}"
+        );
+    }
+}
+
+#[test]
+fn solve_json_flaccid_limits() {
+    let v = json(&turgor(&[
+        "solve",
+        "--theta",
+        "pi/2",
+        "--pressure",
+        "0",
+        "--format",
+        "json",
+    ]));
+    assert!((v["b_eff_hat"].as_f64().unwrap() - 1.0).abs() < 1e-10);
+    assert!((v["area_hat"].as_f64().unwrap() - 1.0).abs() < 1e-12);
+    let v = json(&turgor(&[
+        "solve",
+        "--theta",
+        "0",
+        "--pressure",
+        "0",
+        "--format",
+        "json",
+        "--aspect",
+        "1",
+        "--bending",
+        "1e-3",
+    ]));
+    let pi = std::f64::consts::PI;
+    let exact = 4.0 * pi * (pi * pi + 4.0) * 1e-3 / (pi.powi(4) * 1e-3 + pi * pi - 8.0);
+    assert!((v["b_eff_hat"].as_f64().unwrap() / exact - 1.0).abs() < 1e-8);
+    for key in [
+        "phi",
+        "t_hat",
+        "w_hat",
+        "area_hat",
+        "strain_max",
+        "kappa_eff_hat",
+        "error_estimate",
+    ] {
+        assert!(v[key].is_number(), "{key}");
+    }
+    assert!(
+        v.get("w").is_none(),
+        "dimensional keys only for config cells"
+    );
+}
+
+#[test]
+fn solve_with_moment_has_no_bending_modulus_and_flips_sign() {
+    let a = json(&turgor(&["solve", "--moment", "1e-3", "--format", "json"]));
+    let b = json(&turgor(&["solve", "--moment", "-1e-3", "--format", "json"]));
+    assert!(a.get("b_eff_hat").is_none());
+    let (pa, pb) = (a["phi"].as_f64().unwrap(), b["phi"].as_f64().unwrap());
+    assert!(pa > 0.0 && (pa + pb).abs() < 1e-12);
+}
+
+#[test]
+fn config_cells_report_dimensional_outputs() {
+    for name in ["moss.toml", "plant-cell.toml", "actuator.toml"] {
+        let path = examples().join(name);
+        let v = json(&turgor(&[
+            "solve",
+            "--config",
+            path.to_str().unwrap(),
+            "--format",
+            "json",
+        ]));
+        for key in ["w", "t", "kappa_eff", "b_eff", "w_hat", "phi"] {
+            assert!(v[key].is_number(), "{name}: {key}");
+        }
+        if name == "plant-cell.toml" {
+            assert!((v["w_hat"].as_f64().unwrap() - 0.83).abs() < 0.005);
+            assert!((v["area_hat"].as_f64().unwrap() - 1.53).abs() < 0.01);
+            assert!(v["b_eff_hat"].is_number());
+        }
+        if name == "actuator.toml" {
+            // Asymmetric: curved, no dimensionless B̂_eff.
+            assert!(v["kappa_eff"].as_f64().unwrap().abs() > 1.0);
+            assert!(v.get("b_eff_hat").is_none());
+        }
+    }
+}
+
+#[test]
+fn sweep_writes_csv_rows() {
+    let out = turgor(&[
+        "sweep",
+        "--theta",
+        "pi/4",
+        "--theta",
+        "0",
+        "--points",
+        "3",
+        "--include-zero",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let mut rd = csv::Reader::from_reader(text.as_bytes());
+    let header: Vec<String> = rd.headers().unwrap().iter().map(String::from).collect();
+    for key in [
+        "theta",
+        "pressure",
+        "phi",
+        "t_hat",
+        "w_hat",
+        "area_hat",
+        "strain_max",
+        "kappa_eff_hat",
+        "b_eff_hat",
+        "error_estimate",
+    ] {
+        assert!(header.iter().any(|h| h == key), "missing column {key}");
+    }
+    let rows: Vec<csv::StringRecord> = rd.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 8);
+    let p = header.iter().position(|h| h == "pressure").unwrap();
+    assert_eq!(rows[0][p].parse::<f64>().unwrap(), 0.0);
+    assert_eq!(rows[1][p].parse::<f64>().unwrap(), 1e-6);
+    assert_eq!(rows[3][p].parse::<f64>().unwrap(), 1.0);
+}
+
+#[test]
+fn sweep_to_file_and_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("out.json");
+    let out = turgor(&[
+        "sweep",
+        "--theta",
+        "3pi/8",
+        "--points",
+        "2",
+        "--format",
+        "json",
+        "--out",
+        path.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert_eq!(v.as_array().unwrap().len(), 2);
+    let cfg = examples().join("actuator.toml");
+    let path = dir.path().join("act.csv");
+    let out = turgor(&[
+        "sweep",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        path.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(std::fs::read_to_string(&path).unwrap().lines().count(), 23);
+}
+
+#[test]
+fn shape_file_has_both_walls() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("shape.csv");
+    let out = turgor(&["solve", "--shape", path.to_str().unwrap()]);
+    assert!(out.status.success());
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.starts_with("wall,s,x,z,theta,alpha,moment"));
+    assert!(text.lines().filter(|l| l.starts_with("top,")).count() > 20);
+    assert!(text.lines().filter(|l| l.starts_with("bottom,")).count() > 20);
+    assert_eq!(
+        text.lines()
+            .filter(|l| l.starts_with("lateral_left,"))
+            .count(),
+        2
+    );
+}
+
+fn assert_input_error(args: &[&str], words: &[&str]) {
+    let out = turgor(args);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
+    let msg = stderr(&out);
+    assert_eq!(
+        msg.trim().lines().count(),
+        1,
+        "one-line error expected: {msg}"
+    );
+    for w in words {
+        assert!(msg.contains(w), "{args:?}: {msg:?} lacks {w:?}");
+    }
+}
+
+#[test]
+fn bad_input_exits_2_naming_the_parameter() {
+    assert_input_error(&["solve", "--aspect", "-1"], &["--aspect", "-1", "> 0"]);
+    assert_input_error(&["solve", "--aspect", "0"], &["--aspect"]);
+    assert_input_error(&["solve", "--bending", "NaN"], &["--bending", "NaN"]);
+    assert_input_error(&["solve", "--bending", "inf"], &["--bending"]);
+    assert_input_error(&["solve", "--theta", "2"], &["--theta", "2", "π/2"]);
+    assert_input_error(&["solve", "--theta", "-pi/4"], &["--theta"]);
+    assert_input_error(&["solve", "--theta", "abc"], &["--theta", "abc"]);
+    assert_input_error(&["solve", "--pressure", "-0.1"], &["--pressure", "-0.1"]);
+    assert_input_error(&["solve", "--moment", "nan"], &["--moment"]);
+    assert_input_error(&["solve", "--tol", "0"], &["tol"]);
+    assert_input_error(&["sweep", "--points", "0"], &["--points"]);
+    assert_input_error(&["sweep", "--pressure-min", "-1"], &["--pressure-min"]);
+    assert_input_error(
+        &["sweep", "--pressure-min", "1", "--pressure-max", "0.1"],
+        &["--pressure-max"],
+    );
+    assert_input_error(
+        &["solve", "--config", "/nonexistent/cell.toml"],
+        &["/nonexistent/cell.toml"],
+    );
+}
+
+#[test]
+fn bad_config_files_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(examples().join("moss.toml")).unwrap();
+    let cases = [
+        (
+            base.replace(
+                "E = \"500 MPa\"\nh = \"1 um\"\nL = \"25 um\"",
+                "E = \"-500 MPa\"\nh = \"1 um\"\nL = \"25 um\"",
+            ),
+            "lateral.E",
+        ),
+        (
+            base.replacen("theta = \"pi/4\"", "theta = \"pi/4\"\nfoo = 1", 1),
+            "foo",
+        ),
+        (base.replacen("h = \"1 um\"\n", "", 1), "h"),
+        (
+            base.replacen("L = \"50 um\"", "L = \"50 furlongs\"", 1),
+            "top.L",
+        ),
+        (base.replace("p = \"1 MPa\"", "p = \"-1 MPa\""), "load.p"),
+        ("[top".to_string(), "config"),
+    ];
+    for (i, (text, word)) in cases.iter().enumerate() {
+        let path = dir.path().join(format!("bad{i}.toml"));
+        std::fs::write(&path, text).unwrap();
+        let out = turgor(&["solve", "--config", path.to_str().unwrap()]);
+        assert_eq!(out.status.code(), Some(2), "case {i}: {}", stderr(&out));
+        assert!(stderr(&out).contains(word), "case {i}: {}", stderr(&out));
+    }
+    // Config and symmetric flags together are a usage error.
+    let path = examples().join("moss.toml");
+    let out = turgor(&[
+        "solve",
+        "--config",
+        path.to_str().unwrap(),
+        "--aspect",
+        "0.5",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn non_convergence_exits_1_and_leaves_no_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("sweep.csv");
+    // A node budget far too small for the boundary layers at 𝒫 = 1, ℬ = 1e-7.
+    let out = turgor(&[
+        "sweep",
+        "--theta",
+        "pi/4",
+        "--bending",
+        "1e-7",
+        "--points",
+        "5",
+        "--max-nodes",
+        "60",
+        "--out",
+        path.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let msg = stderr(&out);
+    assert!(msg.contains("pressure") && msg.contains("Try"), "{msg}");
+    assert!(!path.exists(), "no output file after a failed sweep");
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        0,
+        "no temporary files left"
+    );
+}
+
+#[test]
+fn unwritable_output_exits_1() {
+    let out = turgor(&[
+        "sweep",
+        "--points",
+        "2",
+        "--pressure-max",
+        "1e-5",
+        "--theta",
+        "0",
+        "--out",
+        "/nonexistent-dir/x.csv",
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+}
