@@ -97,8 +97,8 @@ impl AbdMatrix {
         let na = self.na;
         let q = na + m;
         let nblocks = self.nblocks;
-        let mut lu = vec![0.0; nblocks * q * m];
-        let mut u12 = vec![0.0; nblocks * m * m];
+        let mut lu = Vec::with_capacity(nblocks * q * m);
+        let mut u12 = Vec::with_capacity(nblocks * m * m);
         let mut piv = vec![0usize; nblocks * m];
         // Working panel: q rows × 2m columns.
         let mut panel = vec![0.0; q * 2 * m];
@@ -115,13 +115,11 @@ impl AbdMatrix {
             eliminate_panel(&mut panel, q, 2 * m, m, pv)
                 .map_err(|c| BvpError::Singular { row: i * m + c })?;
             // Store L\U (left m columns) and U12 (right m columns of the first m rows).
-            let l = &mut lu[i * q * m..(i + 1) * q * m];
             for r in 0..q {
-                l[r * m..(r + 1) * m].copy_from_slice(&panel[r * 2 * m..r * 2 * m + m]);
+                lu.extend_from_slice(&panel[r * 2 * m..r * 2 * m + m]);
             }
-            let u = &mut u12[i * m * m..(i + 1) * m * m];
             for r in 0..m {
-                u[r * m..(r + 1) * m].copy_from_slice(&panel[r * 2 * m + m..(r + 1) * 2 * m]);
+                u12.extend_from_slice(&panel[r * 2 * m + m..(r + 1) * 2 * m]);
             }
             for r in 0..na {
                 carry[r * m..(r + 1) * m]
@@ -182,17 +180,14 @@ fn eliminate_panel(
         }
         let inv = 1.0 / a[c * width + c];
         let (head, tail) = a.split_at_mut((c + 1) * width);
-        let pivot_row = &head[c * width..(c + 1) * width];
-        for r in 0..rows - c - 1 {
-            let row = &mut tail[r * width..(r + 1) * width];
+        let pivot_tail = &head[c * width + c + 1..(c + 1) * width];
+        for row in tail.chunks_exact_mut(width).take(rows - c - 1) {
             let l = row[c] * inv;
+            row[c] = l;
             if l != 0.0 {
-                row[c] = l;
-                for j in c + 1..width {
-                    row[j] -= l * pivot_row[j];
+                for (x, p) in row[c + 1..].iter_mut().zip(pivot_tail) {
+                    *x -= l * p;
                 }
-            } else {
-                row[c] = 0.0;
             }
         }
     }
@@ -253,7 +248,11 @@ impl AbdLu {
             let znext = &tail[..m];
             let u = &self.u12[i * m * m..(i + 1) * m * m];
             for r in 0..m {
-                let s: f64 = (0..m).map(|c| u[r * m + c] * znext[c]).sum();
+                let s: f64 = u[r * m..(r + 1) * m]
+                    .iter()
+                    .zip(znext)
+                    .map(|(a, b)| a * b)
+                    .sum();
                 zi[r] -= s;
             }
             let l = &self.lu[i * q * m..(i + 1) * q * m];

@@ -127,8 +127,9 @@ fn next_lambda(scale: StepScale, lambda: f64, target: f64, step: f64) -> f64 {
 }
 
 /// Follow the family from `(λ₀, start)` through `targets` (monotone in the direction of
-/// travel), calling `on_target(index, λ, solution, problem)` at each. Returns the solution at
-/// the last target.
+/// travel), calling `on_target(index, λ, solution, problem, linearization)` at each, where
+/// `linearization` is the factored Newton matrix at that solution (for further exact
+/// sensitivities at no extra factorization). Returns the solution at the last target.
 pub fn continuation<F, E, C>(
     family: &F,
     start: Solution,
@@ -139,26 +140,33 @@ pub fn continuation<F, E, C>(
 ) -> Result<Solution, ContinuationError<E>>
 where
     F: Family,
-    C: FnMut(usize, f64, &Solution, &F::Problem) -> Result<(), E>,
+    C: FnMut(usize, f64, &Solution, &F::Problem, &mut Linearization) -> Result<(), E>,
 {
     let mut lambda = lambda0;
     let mut sol = start;
     let mut step = opts.initial_step;
     let mut scale = opts.scale;
+    let linearize = |lambda: f64, sol: &Solution, target: f64, step: f64| {
+        Linearization::new(&family.problem(lambda), sol).map_err(|cause| {
+            ContinuationError::Failed(ContinuationFailure {
+                reached: lambda,
+                attempted: target,
+                step,
+                cause,
+                residual: sol.max_residual,
+            })
+        })
+    };
+    let mut lin = linearize(
+        lambda,
+        &sol,
+        targets.first().copied().unwrap_or(lambda),
+        step,
+    )?;
     for (idx, &target) in targets.iter().enumerate() {
         while lambda != target {
             let problem = family.problem(lambda);
-            let tangent = Linearization::new(&problem, &sol)
-                .map(|mut lin| lin.sensitivity(&family.derivative(lambda)))
-                .map_err(|cause| {
-                    ContinuationError::Failed(ContinuationFailure {
-                        reached: lambda,
-                        attempted: target,
-                        step,
-                        cause,
-                        residual: sol.max_residual,
-                    })
-                })?;
+            let tangent = lin.sensitivity(&problem, &family.derivative(lambda));
             loop {
                 let next = next_lambda(scale, lambda, target, step);
                 let dl = next - lambda;
@@ -175,6 +183,7 @@ where
                 match solve(&next_problem, guess, &sopts) {
                     Ok(new) => {
                         let iters = new.newton_iterations;
+                        lin = linearize(next, &new, target, step)?;
                         sol = new;
                         lambda = next;
                         if iters <= 3 {
@@ -219,7 +228,7 @@ where
             }
         }
         let problem = family.problem(lambda);
-        on_target(idx, lambda, &sol, &problem).map_err(ContinuationError::Callback)?;
+        on_target(idx, lambda, &sol, &problem, &mut lin).map_err(ContinuationError::Callback)?;
     }
     Ok(sol)
 }

@@ -365,16 +365,18 @@ pub struct Sensitivity {
 
 /// A converged solution's factored Newton matrix, for exact derivatives of the discrete
 /// solution with respect to the problem's data (implicit-function theorem: `J dZ/dq = −∂F/∂q`).
-pub struct Linearization<'a, P: BvpProblem + ?Sized> {
-    problem: &'a P,
-    sol: &'a Solution,
+/// One factorization serves any number of data.
+pub struct Linearization {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    p: Vec<f64>,
     ws: Workspace,
     lu: AbdLu,
 }
 
-impl<'a, P: BvpProblem + ?Sized> Linearization<'a, P> {
-    /// Factor the Newton matrix at `sol` (a converged solution of `problem`).
-    pub fn new(problem: &'a P, sol: &'a Solution) -> Result<Self, BvpError> {
+impl Linearization {
+    /// Factor the Newton matrix of `problem` at `sol` (a converged solution).
+    pub fn new<P: BvpProblem + ?Sized>(problem: &P, sol: &Solution) -> Result<Self, BvpError> {
         let mut ws = Workspace::default();
         let mut res = vec![0.0; collocation::system_size(problem, sol.nodes())];
         if !collocation::residual(problem, &sol.x, &sol.y, &sol.p, &mut ws, &mut res) {
@@ -382,29 +384,28 @@ impl<'a, P: BvpProblem + ?Sized> Linearization<'a, P> {
         }
         let lu = collocation::jacobian(problem, &sol.x, &sol.y, &sol.p, &mut ws).factor()?;
         Ok(Self {
-            problem,
-            sol,
+            x: sol.x.clone(),
+            y: sol.y.clone(),
+            p: sol.p.clone(),
             ws,
             lu,
         })
     }
 
-    /// `dZ/dq` for one datum.
-    pub fn sensitivity<D: DataDerivative + ?Sized>(&mut self, d: &D) -> Sensitivity {
-        let n = self.problem.n_states();
-        let k = self.problem.n_params();
+    /// `dZ/dq` for one datum of the same `problem` the linearization was built with.
+    pub fn sensitivity<P: BvpProblem + ?Sized, D: DataDerivative + ?Sized>(
+        &mut self,
+        problem: &P,
+        d: &D,
+    ) -> Sensitivity {
+        let n = problem.n_states();
+        let k = problem.n_params();
         let m = n + k;
-        let mut rhs = collocation::data_derivative(
-            self.problem,
-            d,
-            &self.sol.x,
-            &self.sol.y,
-            &self.sol.p,
-            &mut self.ws,
-        );
+        let mut rhs =
+            collocation::data_derivative(problem, d, &self.x, &self.y, &self.p, &mut self.ws);
         rhs.iter_mut().for_each(|v| *v = -*v);
         self.lu.solve_in_place(&mut rhs);
-        let nodes = self.sol.nodes();
+        let nodes = self.x.len();
         let mut dy = vec![0.0; nodes * n];
         for i in 0..nodes {
             dy[i * n..(i + 1) * n].copy_from_slice(&rhs[i * m..i * m + n]);
@@ -677,7 +678,7 @@ mod tests {
         let sol = solve(&Layer { eps }, guess, &opts).unwrap();
         let problem = Layer { eps };
         let mut lin = Linearization::new(&problem, &sol).unwrap();
-        let sens = lin.sensitivity(&LayerDeps { eps });
+        let sens = lin.sensitivity(&problem, &LayerDeps { eps });
         // d/dε of the exact solution by a central difference of the closed form.
         let h = 1e-6 * eps;
         for i in (0..sol.nodes()).step_by(5) {
@@ -728,7 +729,7 @@ mod tests {
             ..Default::default()
         };
         let mut seen = vec![];
-        let end = continuation(&F, start, 0.0, &[1.0, 3.0], &opts, |i, l, s, _p| {
+        let end = continuation(&F, start, 0.0, &[1.0, 3.0], &opts, |i, l, s, _p, _lin| {
             seen.push((i, l, s.eval(0.5)[0]));
             Ok::<(), ()>(())
         })

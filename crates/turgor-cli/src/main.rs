@@ -7,6 +7,7 @@ mod output;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -146,6 +147,9 @@ struct SweepArgs {
     /// No progress bar
     #[arg(long)]
     quiet: bool,
+    /// Worker threads for the Θ paths (default: all cores)
+    #[arg(long)]
+    threads: Option<usize>,
     #[command(flatten)]
     solver: SolverArgs,
 }
@@ -306,15 +310,32 @@ fn run_sweep(args: SweepArgs) -> Result<(), CliError> {
             mode = Mode::Symmetric { aspect, bending };
         }
     }
+    if let Some(t) = args.threads {
+        if t == 0 {
+            return Err(InputError::range("--threads", 0.0, "≥ 1").into());
+        }
+        // Only fails if a global pool already exists, which is then used as it is.
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global();
+    }
     let pb = progress_bar((jobs.len() * pressures.len()) as u64, args.quiet);
+    // One continuation path per Θ, in parallel across paths (each path is sequential).
+    let per_job: Vec<Result<Vec<(f64, Equilibrium)>, turgor::Error>> = jobs
+        .par_iter()
+        .map(|(theta, cell)| {
+            let mut rows = Vec::with_capacity(pressures.len());
+            sweep_pressures(cell, &pressures, moment, &opts, |eq| {
+                rows.push((*theta, eq));
+                pb.inc(1);
+                Ok(())
+            })?;
+            Ok(rows)
+        })
+        .collect();
     let mut rows: Vec<(f64, Equilibrium)> = Vec::with_capacity(jobs.len() * pressures.len());
-    for (theta, cell) in &jobs {
-        pb.set_message(format!("Θ = {theta:.4}"));
-        sweep_pressures(cell, &pressures, moment, &opts, |eq| {
-            rows.push((*theta, eq));
-            pb.inc(1);
-            Ok(())
-        })?;
+    for r in per_job {
+        rows.extend(r?);
     }
     pb.finish_and_clear();
     let write = |w: &mut dyn std::io::Write| match args.format {

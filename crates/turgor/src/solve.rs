@@ -193,28 +193,33 @@ impl Family for LoadFamily {
     }
 }
 
-/// Dimensionless `B = (dκ/dμ)⁻¹` of a converged solution at `μ = 0`.
-fn bending_stiffness(model: &CellModel, sol: &Solution) -> Result<f64, turgor_bvp::BvpError> {
-    let mut lin = Linearization::new(model, sol)?;
-    let d = lin.sensitivity(&ModelDerivative {
-        model: *model,
-        datum: Datum::Moment,
-    });
+/// Dimensionless `B = (dκ/dμ)⁻¹` at `μ = 0` from the factored Newton matrix of a converged
+/// solution.
+fn bending_stiffness(model: &CellModel, sol: &Solution, lin: &mut Linearization) -> f64 {
+    let d = lin.sensitivity(
+        model,
+        &ModelDerivative {
+            model: *model,
+            datum: Datum::Moment,
+        },
+    );
     let (w, phi) = (sol.p[W], sol.p[PHI]);
     let dkappa = 2.0 * phi.cos() * d.dp[PHI] / w - 2.0 * phi.sin() * d.dp[W] / (w * w);
-    Ok(1.0 / dkappa)
+    1.0 / dkappa
 }
 
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(f64::MIN_POSITIVE)
 }
 
-/// Build the outputs from the adapted solution `coarse`: re-solve on the bisected mesh, report
-/// the bisected-mesh values with the Richardson error estimate.
+/// Build the outputs from the adapted solution `coarse` (and its factored Newton matrix, if at
+/// hand): re-solve on the bisected mesh, report the bisected-mesh values with the Richardson
+/// error estimate.
 fn evaluate(
     cell: &Cell,
     model: &CellModel,
     coarse: &Solution,
+    coarse_lin: Option<&mut Linearization>,
     opts: &SolveOptions,
 ) -> Result<Equilibrium, Error> {
     let fail = |cause: turgor_bvp::BvpError| {
@@ -237,10 +242,20 @@ fn evaluate(
     let sc: Scalars = scalars(model, coarse);
     let sf: Scalars = scalars(model, &fine);
     let (bc, bf) = if model.moment == 0.0 {
-        (
-            Some(bending_stiffness(model, coarse).map_err(fail)?),
-            Some(bending_stiffness(model, &fine).map_err(fail)?),
-        )
+        let bc = match coarse_lin {
+            Some(lin) => bending_stiffness(model, coarse, lin),
+            None => bending_stiffness(
+                model,
+                coarse,
+                &mut Linearization::new(model, coarse).map_err(fail)?,
+            ),
+        };
+        let bf = bending_stiffness(
+            model,
+            &fine,
+            &mut Linearization::new(model, &fine).map_err(fail)?,
+        );
+        (Some(bc), Some(bf))
     } else {
         (None, None)
     };
@@ -407,7 +422,7 @@ fn apply_moment(
         0.0,
         &[moment],
         &moment_options(opts, moment),
-        |_, _, _, _| Ok::<(), Error>(()),
+        |_, _, _, _, _| Ok::<(), Error>(()),
     )
     .map_err(|e| convergence_error(e, Datum::Moment).unwrap_or_else(|c| c))?;
     Ok((model.with_moment(moment), end))
@@ -456,14 +471,19 @@ pub fn sweep_pressures(
     let (model0, flaccid) = flaccid_solution(cell, opts)?;
     let moment_hat = moment / (cell.mean_stretching_modulus() * cell.mean_length());
     let targets: Vec<f64> = pressures.iter().map(|&p| cell.pressure_hat(p)).collect();
-    let mut emit = |model: &CellModel, sol: &Solution| -> Result<(), Error> {
-        let (m, s) = apply_moment(model, sol, moment_hat, opts)?;
-        on_row(evaluate(cell, &m, &s, opts)?)
-    };
+    let mut emit =
+        |model: &CellModel, sol: &Solution, lin: Option<&mut Linearization>| -> Result<(), Error> {
+            if moment_hat == 0.0 {
+                on_row(evaluate(cell, model, sol, lin, opts)?)
+            } else {
+                let (m, s) = apply_moment(model, sol, moment_hat, opts)?;
+                on_row(evaluate(cell, &m, &s, None, opts)?)
+            }
+        };
     // Leading zero pressures are the flaccid state itself.
     let zeros = targets.iter().take_while(|&&p| p == 0.0).count();
     for _ in 0..zeros {
-        emit(&model0, &flaccid)?;
+        emit(&model0, &flaccid, None)?;
     }
     if zeros == targets.len() {
         return Ok(());
@@ -478,7 +498,7 @@ pub fn sweep_pressures(
         0.0,
         &targets[zeros..],
         &pressure_options(opts),
-        |_, _, sol, problem| emit(problem, sol),
+        |_, _, sol, problem, lin| emit(problem, sol, Some(lin)),
     )
     .map_err(|e| convergence_error(e, Datum::Pressure).unwrap_or_else(|c| c))?;
     Ok(())
