@@ -261,6 +261,18 @@ impl AbdLu {
     }
 }
 
+/// Solve a small dense system `A x = b` (row-major `n × n`) by LU with partial pivoting, in
+/// place (`a` is overwritten by its factors, `b` by `x`). Fails on a zero or non-finite pivot.
+pub fn dense_solve(a: &mut [f64], b: &mut [f64]) -> Result<(), BvpError> {
+    let n = b.len();
+    assert_eq!(a.len(), n * n, "dense_solve: matrix is not n × n");
+    let mut piv = vec![0usize; n];
+    eliminate_panel(a, n, n, n, &mut piv).map_err(|row| BvpError::Singular { row })?;
+    apply_lower(a, n, n, &piv, b);
+    upper_solve(a, n, b);
+    Ok(())
+}
+
 /// Apply the row swaps and unit-lower multipliers of a `rows × m` factored panel to `v`.
 fn apply_lower(lu: &[f64], m: usize, rows: usize, piv: &[usize], v: &mut [f64]) {
     for c in 0..m {
@@ -361,6 +373,17 @@ mod tests {
         lu.solve_in_place(&mut s);
         for (u, v) in x.iter().zip(&s) {
             assert!((u - v).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn dense_solve_small_system() {
+        let mut a = vec![0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.0, 1.0];
+        let x = [1.0, -2.0, 0.5];
+        let mut b = vec![2.0 * x[1] + x[2], x[0] + x[1], 3.0 * x[0] + x[2]];
+        dense_solve(&mut a, &mut b).unwrap();
+        for (u, v) in x.iter().zip(&b) {
+            assert!((u - v).abs() < 1e-14);
         }
     }
 

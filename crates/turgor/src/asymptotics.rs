@@ -37,6 +37,48 @@ pub fn flaccid_area(theta: f64, aspect: f64) -> f64 {
     flaccid_width(theta) + segment / aspect
 }
 
+/// Flaccid bending modulus `B̂_eff⁰(Θ, 𝒜, ℬ)` for any `Θ ∈ [0, π/2]`, from linearising the
+/// model about the flaccid arcs (derivation: `docs/asymptotics.md` §1):
+///
+/// ```text
+///   β = π/2 − Θ,  I_c = (β/2 + sin 2β/4)/(2β),  I_s = (β/2 − sin 2β/4)/(2β),
+///   I_t = (sin β − β cos β)/(2β²),  ŵ₀ = sin β / β,
+///   B̂_eff⁰ = ŵ₀ (𝒜 + 2 I_t) / (2𝒜 [I_c + (I_s − I_t sin β)/(4β²ℬ)]).
+/// ```
+///
+/// It reduces to 1 at `Θ = π/2` and to [`flaccid_bending_modulus_theta0`] at `Θ = 0`.
+pub fn flaccid_bending_modulus(theta: f64, aspect: f64, bending: f64) -> f64 {
+    let b = FRAC_PI_2 - theta;
+    let b2 = b * b;
+    let (ic, it) = if b.abs() < 1e-2 {
+        (
+            0.5 - b2 / 6.0 + b2 * b2 / 30.0 - b2 * b2 * b2 / 315.0,
+            b / 6.0 - b2 * b / 60.0 + b2 * b2 * b / 1680.0,
+        )
+    } else {
+        ((b / 2.0 + (2.0 * b).sin() / 4.0) / (2.0 * b), (b.sin() - b * b.cos()) / (2.0 * b * b))
+    };
+    // D = (I_s − I_t sin β)/(4β²) is O(β²) and cancels catastrophically in closed form for
+    // small β: use its Taylor series (relative error < 3e-15) below β = 1/2.
+    let bend_term = if b.abs() < 0.5 {
+        const C: [f64; 7] = [
+            1.0 / 360.0,
+            -1.0 / 2520.0,
+            1.0 / 37_800.0,
+            -1.0 / 935_550.0,
+            1.0 / 34_054_020.0,
+            -1.0 / 1_702_701_000.0,
+            1.0 / 111_648_537_000.0,
+        ];
+        C.iter().rev().fold(0.0, |acc, c| acc * b2 + c) * b2
+    } else {
+        let is = (b / 2.0 - (2.0 * b).sin() / 4.0) / (2.0 * b);
+        (is - it * b.sin()) / (4.0 * b2)
+    };
+    let w0 = crate::flaccid::sinc(b);
+    w0 * (aspect + 2.0 * it) / (2.0 * aspect * (ic + bend_term / bending))
+}
+
 /// Flaccid bending modulus at `Θ = 0`: `B̂_eff⁰ = 4π(π² + 4/𝒜)ℬ / (π⁴ℬ + π² − 8)` (paper §II.C).
 pub fn flaccid_bending_modulus_theta0(aspect: f64, bending: f64) -> f64 {
     4.0 * PI * (PI * PI + 4.0 / aspect) * bending / (PI.powi(4) * bending + PI * PI - 8.0)
@@ -65,6 +107,19 @@ mod tests {
         let t = theta_max(0.5);
         assert!((t.sin() - 0.5 * (FRAC_PI_2 - t)).abs() < 1e-14);
         assert!((t - 0.54).abs() < 0.005, "Θ_max = {t}"); // paper: ≈ 0.54
+    }
+
+    #[test]
+    fn flaccid_bending_modulus_limits() {
+        for (a, b) in [(0.5, 1e-4), (1.0, 1e-3), (2.0, 1e-7)] {
+            assert!((flaccid_bending_modulus(FRAC_PI_2, a, b) - 1.0).abs() < 1e-15);
+            let t0 = flaccid_bending_modulus(0.0, a, b);
+            assert!((t0 / flaccid_bending_modulus_theta0(a, b) - 1.0).abs() < 1e-13);
+            // The series and closed-form branches join smoothly.
+            let below = flaccid_bending_modulus(FRAC_PI_2 - (0.5 - 1e-13), a, b);
+            let above = flaccid_bending_modulus(FRAC_PI_2 - (0.5 + 1e-13), a, b);
+            assert!((below / above - 1.0).abs() < 1e-9, "{below} {above}");
+        }
     }
 
     #[test]

@@ -19,11 +19,12 @@ pub mod config;
 pub mod equilibrium;
 pub mod error;
 pub mod flaccid;
+pub mod membrane;
 pub mod model;
 pub mod solve;
 pub mod units;
 pub mod walls;
 
 pub use error::{ConvergenceError, Error, InputError};
-pub use solve::{solve, sweep_pressures, Equilibrium, SolveOptions};
+pub use solve::{flaccid_response, solve, sweep_pressures, Equilibrium, FlaccidResponse, SolveOptions};
 pub use walls::{Cell, LateralWall, Load, SurfaceWall};

@@ -503,3 +503,60 @@ pub fn sweep_pressures(
     .map_err(|e| convergence_error(e, Datum::Pressure).unwrap_or_else(|c| c))?;
     Ok(())
 }
+
+/// The small-pressure expansion of a cell about its flaccid state: `q(p) ≈ q₀ + p q₁` for the
+/// effective curvature and the width. `q₀` is the closed-form flaccid geometry and `q₁` the
+/// exact first derivative at `p = 0` (one solve with the flaccid state's Newton matrix).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlaccidResponse {
+    /// `κ_eff` at `p = 0` (1/m).
+    pub kappa_eff: f64,
+    /// `dκ_eff/dp` at `p = 0` (1/(m·Pa)).
+    pub dkappa_dp: f64,
+    /// `w` at `p = 0` (m).
+    pub w: f64,
+    /// `dw/dp` at `p = 0` (m/Pa).
+    pub dw_dp: f64,
+}
+
+impl FlaccidResponse {
+    /// The small-pressure asymptote of `κ̂_eff = L_L κ_eff` at pressure `p` (Pa).
+    pub fn kappa_eff_hat(&self, cell: &Cell, p: f64) -> f64 {
+        cell.lateral.length * (self.kappa_eff + p * self.dkappa_dp)
+    }
+}
+
+/// The flaccid state and its linear response to pressure (small-pressure asymptotes).
+pub fn flaccid_response(cell: &Cell, opts: &SolveOptions) -> Result<FlaccidResponse, Error> {
+    cell.validate()?;
+    opts.validate()?;
+    let (model, coarse) = flaccid_solution(cell, opts)?;
+    // Report on the bisected mesh, as `solve` does.
+    let sol = solve_fixed_mesh(&model, coarse.resample(coarse.bisected_mesh()), &opts.solver());
+    let sol = sol.and_then(|s| Linearization::new(&model, &s).map(|lin| (s, lin)));
+    let (sol, mut lin) = sol.map_err(|cause| {
+        Error::Convergence(ConvergenceError {
+            what: "pressure 𝒫",
+            reached: 0.0,
+            target: 0.0,
+            step: 0.0,
+            residual: coarse.max_residual,
+            cause: cause.to_string(),
+            suggestion: "check the cell geometry".into(),
+        })
+    })?;
+    let d = lin.sensitivity(&model, &ModelDerivative { model, datum: Datum::Pressure });
+    let (w, phi) = (sol.p[W], sol.p[PHI]);
+    let (dw, dphi) = (d.dp[W], d.dp[PHI]);
+    let lref = cell.mean_length();
+    // p̂ = p L̄/Ȳ: d/dp = (L̄/Ȳ) d/dp̂.
+    let dp_hat = lref / cell.mean_stretching_modulus();
+    let kappa = 2.0 * phi.sin() / w;
+    let dkappa = 2.0 * phi.cos() * dphi / w - 2.0 * phi.sin() * dw / (w * w);
+    Ok(FlaccidResponse {
+        kappa_eff: kappa / lref,
+        dkappa_dp: dkappa / lref * dp_hat,
+        w: w * lref,
+        dw_dp: dw * lref * dp_hat,
+    })
+}

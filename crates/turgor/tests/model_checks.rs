@@ -484,3 +484,37 @@ fn error_estimate_bounds_the_actual_error() {
         }
     }
 }
+
+#[test]
+fn general_theta_flaccid_bending_modulus_matches_the_solver() {
+    use turgor::asymptotics::flaccid_bending_modulus;
+    for (a, b) in [(0.5, 1e-4), (1.0, 1e-3), (0.2, 1e-2), (2.0, 1e-7)] {
+        for theta in [0.0, 0.1, FRAC_PI_8, 0.54, FRAC_PI_4, 1.0, 3.0 * FRAC_PI_8, 1.5, FRAC_PI_2] {
+            let numeric = sym(a, b, theta, 0.0, 0.0);
+            let closed = flaccid_bending_modulus(theta, a, b);
+            let tol = 1e-9_f64.max(3.0 * numeric.error_estimate);
+            assert!(rel(numeric.b_eff_hat.unwrap(), closed) < tol, "𝒜={a} ℬ={b} Θ={theta}: {} vs {closed}", numeric.b_eff_hat.unwrap());
+        }
+    }
+}
+
+#[test]
+fn small_pressure_curvature_asymptote_is_the_tangent() {
+    use turgor::flaccid_response;
+    // R_E = 2 (flat when flaccid) and R_Θ = 1/2 (curved when flaccid).
+    let base = Cell::symmetric(0.5, 1e-4, 3.0 * FRAC_PI_8).unwrap();
+    let mut re = base;
+    re.bottom.youngs_modulus *= 2.0;
+    re.bottom.thickness = base.bottom.thickness; // R_h = 1
+    let mut rt = base;
+    rt.bottom.clamp_angle = 0.5 * base.top.clamp_angle;
+    for cell in [re, rt] {
+        let resp = flaccid_response(&cell, &SolveOptions::default()).unwrap();
+        let p = 1e-7 * cell.mean_stretching_modulus() / cell.mean_length();
+        let eq = solve(&cell, &Load { pressure: p, moment: 0.0 }, &SolveOptions::default()).unwrap();
+        let flaccid = solve(&cell, &Load::default(), &SolveOptions::default()).unwrap();
+        assert!((resp.kappa_eff - flaccid.kappa_eff).abs() < 1e-12 * flaccid.kappa_eff.abs().max(1.0));
+        let fd = (eq.kappa_eff - flaccid.kappa_eff) / p;
+        assert!((resp.dkappa_dp - fd).abs() < 1e-4 * fd.abs().max(1e-12), "{} vs {fd}", resp.dkappa_dp);
+    }
+}
