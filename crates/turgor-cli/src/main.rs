@@ -3,7 +3,9 @@
 //! Exit codes: 0 success, 1 no convergence (or an output that could not be written),
 //! 2 bad input (including command-line usage errors).
 
+mod figures;
 mod output;
+mod report;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -36,6 +38,22 @@ enum Command {
     Solve(SolveArgs),
     /// Solve over a log-spaced pressure range (one continuation path per Θ) and write CSV.
     Sweep(SweepArgs),
+    /// Recompute and draw the paper's figures (SVG and PNG): Figs. 2, 3, 5, the actuator, outlines.
+    Figures(FiguresArgs),
+    /// The figures plus one self-contained HTML page comparing turgor with the paper's numbers.
+    Report(FiguresArgs),
+}
+
+#[derive(Args, Debug)]
+struct FiguresArgs {
+    /// Output directory [default: figures/ for `figures`, report/ for `report`]
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Young's moduli of the actuator's elastomer (comma-separated, with units) [default: 0.5,0.75,1,1.5 MPa]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    moduli: Vec<String>,
+    #[command(flatten)]
+    solver: SolverArgs,
 }
 
 /// The cell: symmetric dimensionless parameters, or a config file.
@@ -362,11 +380,50 @@ fn run_sweep(args: SweepArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+fn actuator_moduli(text: &[String]) -> Result<Vec<f64>, InputError> {
+    if text.is_empty() {
+        return Ok(turgor::paper::AGILUS30_MODULI.to_vec());
+    }
+    text.iter()
+        .map(|t| {
+            let v = turgor::units::parse_quantity("--moduli", t, turgor::units::Kind::Pressure)?;
+            turgor::error::require_positive("--moduli", v)
+        })
+        .collect()
+}
+
+fn run_figures(args: FiguresArgs, report: bool) -> Result<(), CliError> {
+    let opts = args.solver.options();
+    opts.validate()?;
+    let moduli = actuator_moduli(&args.moduli)?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(if report { "report" } else { "figures" }));
+    let start = std::time::Instant::now();
+    let data = figures::compute(&moduli, &opts)?;
+    let mut files = figures::draw_all(&out, &data)?;
+    if report {
+        files.push(report::write_report(&out, &data, &opts)?);
+    }
+    for f in &files {
+        println!("{}", f.display());
+    }
+    eprintln!(
+        "{} files in {:.2} s",
+        files.len(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Solve(a) => run_solve(a),
         Command::Sweep(a) => run_sweep(a),
+        Command::Figures(a) => run_figures(a, false),
+        Command::Report(a) => run_figures(a, true),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

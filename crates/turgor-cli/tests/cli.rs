@@ -345,3 +345,40 @@ fn unwritable_output_exits_1() {
     ]);
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
 }
+
+#[test]
+fn report_writes_figures_and_html() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = turgor(&["report", "--out", dir.path().to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    for stem in ["fig2", "fig3", "fig5", "actuator", "outlines"] {
+        for ext in ["svg", "png"] {
+            let p = dir.path().join(format!("{stem}.{ext}"));
+            let len = std::fs::metadata(&p).map(|m| m.len()).unwrap_or(0);
+            assert!(len > 10_000, "{} is {len} bytes", p.display());
+        }
+    }
+    let html = std::fs::read_to_string(dir.path().join("index.html")).unwrap();
+    assert!(html.contains("plant cell R_len") && html.matches("<svg").count() == 5);
+    // No temporary files left behind.
+    assert!(std::fs::read_dir(dir.path()).unwrap().all(|e| !e
+        .unwrap()
+        .file_name()
+        .to_string_lossy()
+        .starts_with('.')));
+}
+
+#[test]
+fn figures_reject_bad_moduli() {
+    let dir = tempfile::tempdir().unwrap();
+    assert_input_error(
+        &[
+            "figures",
+            "--out",
+            dir.path().to_str().unwrap(),
+            "--moduli",
+            "-1 MPa",
+        ],
+        &["--moduli"],
+    );
+}

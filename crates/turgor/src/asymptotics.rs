@@ -56,7 +56,10 @@ pub fn flaccid_bending_modulus(theta: f64, aspect: f64, bending: f64) -> f64 {
             b / 6.0 - b2 * b / 60.0 + b2 * b2 * b / 1680.0,
         )
     } else {
-        ((b / 2.0 + (2.0 * b).sin() / 4.0) / (2.0 * b), (b.sin() - b * b.cos()) / (2.0 * b * b))
+        (
+            (b / 2.0 + (2.0 * b).sin() / 4.0) / (2.0 * b),
+            (b.sin() - b * b.cos()) / (2.0 * b * b),
+        )
     };
     // D = (I_s − I_t sin β)/(4β²) is O(β²) and cancels catastrophically in closed form for
     // small β: use its Taylor series (relative error < 3e-15) below β = 1/2.

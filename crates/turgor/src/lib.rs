@@ -21,10 +21,13 @@ pub mod error;
 pub mod flaccid;
 pub mod membrane;
 pub mod model;
+pub mod paper;
 pub mod solve;
 pub mod units;
 pub mod walls;
 
 pub use error::{ConvergenceError, Error, InputError};
-pub use solve::{flaccid_response, solve, sweep_pressures, Equilibrium, FlaccidResponse, SolveOptions};
+pub use solve::{
+    flaccid_response, solve, sweep_pressures, Equilibrium, FlaccidResponse, SolveOptions,
+};
 pub use walls::{Cell, LateralWall, Load, SurfaceWall};

@@ -76,7 +76,13 @@ fn inverse_sinc(s: f64) -> f64 {
 pub fn membrane_limit(cell: &Cell, pressure: f64) -> Result<MembraneState, Error> {
     cell.validate()?;
     crate::error::require_positive("pressure", pressure)?;
-    let model = CellModel::new(cell, &Load { pressure, moment: 0.0 });
+    let model = CellModel::new(
+        cell,
+        &Load {
+            pressure,
+            moment: 0.0,
+        },
+    );
     let fail = |why: String| {
         Error::Convergence(ConvergenceError {
             what: "membrane-limit pressure 𝒫",
@@ -89,7 +95,8 @@ pub fn membrane_limit(cell: &Cell, pressure: f64) -> Result<MembraneState, Error
         })
     };
     // Guess: the flaccid corners, each wall an inextensible arc over its chord.
-    let flaccid = flaccid_state(&CellModel::new(cell, &Load::default())).ok_or_else(|| fail("no flaccid state".into()))?;
+    let flaccid = flaccid_state(&CellModel::new(cell, &Load::default()))
+        .ok_or_else(|| fail("no flaccid state".into()))?;
     let mut u = [flaccid.w, flaccid.t, flaccid.phi, 0.0, 0.0, 0.0, 0.0];
     for i in 0..2 {
         let wall = &model.walls[i];
@@ -167,7 +174,15 @@ mod tests {
         let cell = Cell::symmetric(0.5, 1e-8, std::f64::consts::FRAC_PI_4).unwrap();
         let m = membrane_limit(&cell, 0.1).unwrap();
         assert!(m.phi.abs() < 1e-12);
-        let full = solve(&cell, &Load { pressure: 0.1, moment: 0.0 }, &SolveOptions::default()).unwrap();
+        let full = solve(
+            &cell,
+            &Load {
+                pressure: 0.1,
+                moment: 0.0,
+            },
+            &SolveOptions::default(),
+        )
+        .unwrap();
         assert!((m.w / full.w - 1.0).abs() < 2e-3, "{} vs {}", m.w, full.w);
         assert!((m.t / full.t - 1.0).abs() < 2e-3);
     }
@@ -175,14 +190,39 @@ mod tests {
     #[test]
     fn asymmetric_membrane_matches_the_solver_at_small_bending() {
         // R_E = 2: the bottom wall is stiffer, the top wall stretches more → curved downwards.
-        let top = crate::walls::SurfaceWall { youngs_modulus: 1.0, thickness: 1e-3, length: 1.0, clamp_angle: 0.6 };
-        let bottom = crate::walls::SurfaceWall { youngs_modulus: 2.0, ..top };
-        let lateral = crate::walls::LateralWall { youngs_modulus: 1.5, thickness: 1e-3, length: 0.5 };
+        let top = crate::walls::SurfaceWall {
+            youngs_modulus: 1.0,
+            thickness: 1e-3,
+            length: 1.0,
+            clamp_angle: 0.6,
+        };
+        let bottom = crate::walls::SurfaceWall {
+            youngs_modulus: 2.0,
+            ..top
+        };
+        let lateral = crate::walls::LateralWall {
+            youngs_modulus: 1.5,
+            thickness: 1e-3,
+            length: 0.5,
+        };
         let cell = Cell::new(top, bottom, lateral).unwrap();
         let p = 0.3 * cell.mean_stretching_modulus() / cell.mean_length();
         let m = membrane_limit(&cell, p).unwrap();
-        let full = solve(&cell, &Load { pressure: p, moment: 0.0 }, &SolveOptions::default()).unwrap();
+        let full = solve(
+            &cell,
+            &Load {
+                pressure: p,
+                moment: 0.0,
+            },
+            &SolveOptions::default(),
+        )
+        .unwrap();
         assert!(m.kappa_eff > 0.0);
-        assert!((m.kappa_eff / full.kappa_eff - 1.0).abs() < 0.05, "{} vs {}", m.kappa_eff, full.kappa_eff);
+        assert!(
+            (m.kappa_eff / full.kappa_eff - 1.0).abs() < 0.05,
+            "{} vs {}",
+            m.kappa_eff,
+            full.kappa_eff
+        );
     }
 }

@@ -532,7 +532,11 @@ pub fn flaccid_response(cell: &Cell, opts: &SolveOptions) -> Result<FlaccidRespo
     opts.validate()?;
     let (model, coarse) = flaccid_solution(cell, opts)?;
     // Report on the bisected mesh, as `solve` does.
-    let sol = solve_fixed_mesh(&model, coarse.resample(coarse.bisected_mesh()), &opts.solver());
+    let sol = solve_fixed_mesh(
+        &model,
+        coarse.resample(coarse.bisected_mesh()),
+        &opts.solver(),
+    );
     let sol = sol.and_then(|s| Linearization::new(&model, &s).map(|lin| (s, lin)));
     let (sol, mut lin) = sol.map_err(|cause| {
         Error::Convergence(ConvergenceError {
@@ -545,7 +549,13 @@ pub fn flaccid_response(cell: &Cell, opts: &SolveOptions) -> Result<FlaccidRespo
             suggestion: "check the cell geometry".into(),
         })
     })?;
-    let d = lin.sensitivity(&model, &ModelDerivative { model, datum: Datum::Pressure });
+    let d = lin.sensitivity(
+        &model,
+        &ModelDerivative {
+            model,
+            datum: Datum::Pressure,
+        },
+    );
     let (w, phi) = (sol.p[W], sol.p[PHI]);
     let (dw, dphi) = (d.dp[W], d.dp[PHI]);
     let lref = cell.mean_length();

@@ -489,11 +489,25 @@ fn error_estimate_bounds_the_actual_error() {
 fn general_theta_flaccid_bending_modulus_matches_the_solver() {
     use turgor::asymptotics::flaccid_bending_modulus;
     for (a, b) in [(0.5, 1e-4), (1.0, 1e-3), (0.2, 1e-2), (2.0, 1e-7)] {
-        for theta in [0.0, 0.1, FRAC_PI_8, 0.54, FRAC_PI_4, 1.0, 3.0 * FRAC_PI_8, 1.5, FRAC_PI_2] {
+        for theta in [
+            0.0,
+            0.1,
+            FRAC_PI_8,
+            0.54,
+            FRAC_PI_4,
+            1.0,
+            3.0 * FRAC_PI_8,
+            1.5,
+            FRAC_PI_2,
+        ] {
             let numeric = sym(a, b, theta, 0.0, 0.0);
             let closed = flaccid_bending_modulus(theta, a, b);
             let tol = 1e-9_f64.max(3.0 * numeric.error_estimate);
-            assert!(rel(numeric.b_eff_hat.unwrap(), closed) < tol, "𝒜={a} ℬ={b} Θ={theta}: {} vs {closed}", numeric.b_eff_hat.unwrap());
+            assert!(
+                rel(numeric.b_eff_hat.unwrap(), closed) < tol,
+                "𝒜={a} ℬ={b} Θ={theta}: {} vs {closed}",
+                numeric.b_eff_hat.unwrap()
+            );
         }
     }
 }
@@ -511,10 +525,24 @@ fn small_pressure_curvature_asymptote_is_the_tangent() {
     for cell in [re, rt] {
         let resp = flaccid_response(&cell, &SolveOptions::default()).unwrap();
         let p = 1e-7 * cell.mean_stretching_modulus() / cell.mean_length();
-        let eq = solve(&cell, &Load { pressure: p, moment: 0.0 }, &SolveOptions::default()).unwrap();
+        let eq = solve(
+            &cell,
+            &Load {
+                pressure: p,
+                moment: 0.0,
+            },
+            &SolveOptions::default(),
+        )
+        .unwrap();
         let flaccid = solve(&cell, &Load::default(), &SolveOptions::default()).unwrap();
-        assert!((resp.kappa_eff - flaccid.kappa_eff).abs() < 1e-12 * flaccid.kappa_eff.abs().max(1.0));
+        assert!(
+            (resp.kappa_eff - flaccid.kappa_eff).abs() < 1e-12 * flaccid.kappa_eff.abs().max(1.0)
+        );
         let fd = (eq.kappa_eff - flaccid.kappa_eff) / p;
-        assert!((resp.dkappa_dp - fd).abs() < 1e-4 * fd.abs().max(1e-12), "{} vs {fd}", resp.dkappa_dp);
+        assert!(
+            (resp.dkappa_dp - fd).abs() < 1e-4 * fd.abs().max(1e-12),
+            "{} vs {fd}",
+            resp.dkappa_dp
+        );
     }
 }
