@@ -1,0 +1,61 @@
+"""turgor: mechanics of pressurized cellular sheets.
+
+Solves the two-dimensional pressurized cell of Chandler et al., "Mechanics of pressurized
+cellular sheets" (the model written out in the repository's MODEL.md), with a Rust
+collocation solver: every result carries a global error estimate, and the effective bending
+modulus is an exact derivative.
+
+Cells:
+    Cell.symmetric(aspect, bending, theta)    the paper's symmetric cell, dimensionless
+                                              (units L = 1, Y = E h = 1: pressures are 𝒫)
+    Cell(top=SurfaceWall(E=, h=, L=, theta=), bottom=..., lateral=LateralWall(E=, h=, L=))
+                                              a general cell in SI units
+    Cell.plant_cell(), Cell.actuator(E=1e6), Cell.from_config(path)
+Solving:
+    solve(cell, pressure, moment=0.0)  -> Equilibrium (attributes as the CLI's JSON keys)
+    sweep(cell, pressures, moment=0.0) -> dict of numpy arrays (GIL released)
+Asymptotics:
+    theta_max, flaccid_width, flaccid_area, flaccid_bending_modulus,
+    turgid_bending_modulus, turgid_bending_modulus_hat, membrane_limit, flaccid_response
+Errors:
+    ValueError for bad input (naming the parameter), ConvergenceError (a RuntimeError with
+    .pressure_reached) when the solver cannot reach the load.
+"""
+
+from ._turgor import (
+    Cell,
+    ConvergenceError,
+    Equilibrium,
+    LateralWall,
+    SurfaceWall,
+    __version__,
+    flaccid_area,
+    flaccid_bending_modulus,
+    flaccid_response,
+    flaccid_width,
+    membrane_limit,
+    solve,
+    sweep,
+    theta_max,
+    turgid_bending_modulus,
+    turgid_bending_modulus_hat,
+)
+
+__all__ = [
+    "Cell",
+    "ConvergenceError",
+    "Equilibrium",
+    "LateralWall",
+    "SurfaceWall",
+    "__version__",
+    "flaccid_area",
+    "flaccid_bending_modulus",
+    "flaccid_response",
+    "flaccid_width",
+    "membrane_limit",
+    "solve",
+    "sweep",
+    "theta_max",
+    "turgid_bending_modulus",
+    "turgid_bending_modulus_hat",
+]

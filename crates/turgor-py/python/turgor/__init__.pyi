@@ -1,0 +1,187 @@
+"""Type stubs of turgor (see the package docstring)."""
+
+from os import PathLike
+from typing import Sequence
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class ConvergenceError(RuntimeError):
+    """The solver could not follow the equilibrium branch to the requested load."""
+
+    pressure_reached: float
+    """The last dimensionless load (𝒫, or the moment) with a converged solution."""
+    target: float
+    what: str
+
+class SurfaceWall:
+    """A surface wall: Young's modulus E (Pa), thickness h (m), relaxed length L (m), exterior
+    clamping angle theta in [0, π/2] (rad)."""
+
+    def __init__(self, *, E: float, h: float, L: float, theta: float) -> None: ...
+    @property
+    def E(self) -> float: ...
+    @property
+    def h(self) -> float: ...
+    @property
+    def L(self) -> float: ...
+    @property
+    def theta(self) -> float: ...
+
+class LateralWall:
+    """A lateral wall: Young's modulus E (Pa), thickness h (m), relaxed length L (m)."""
+
+    def __init__(self, *, E: float, h: float, L: float) -> None: ...
+    @property
+    def E(self) -> float: ...
+    @property
+    def h(self) -> float: ...
+    @property
+    def L(self) -> float: ...
+
+class Cell:
+    """A pressurized cell (SI units). Raises ValueError naming a bad property."""
+
+    def __init__(self, *, top: SurfaceWall, bottom: SurfaceWall, lateral: LateralWall) -> None: ...
+    @staticmethod
+    def symmetric(aspect: float, bending: float, theta: float) -> Cell:
+        """The paper's symmetric cell: 𝒜 = L_L/L > 0, ℬ = h²/(12 L²) in (0, 1], Θ in [0, π/2].
+        Built in units L = 1, Y = E h = 1, so pressures are 𝒫 = pL/Y and moments 𝒜 μ̂."""
+    @staticmethod
+    def from_config(path: str | PathLike[str]) -> Cell:
+        """The cell of a TOML config file ([top], [bottom], [lateral], [load])."""
+    @staticmethod
+    def plant_cell() -> Cell:
+        """The plant cell of paper §IV.A (turgor 0.65 MPa)."""
+    @staticmethod
+    def actuator(E: float = 1.0e6) -> Cell:
+        """The 3D-printed actuator of paper §V with elastomer modulus E (Pa)."""
+    @property
+    def top(self) -> SurfaceWall: ...
+    @property
+    def bottom(self) -> SurfaceWall: ...
+    @property
+    def lateral(self) -> LateralWall: ...
+    @property
+    def is_symmetric(self) -> bool: ...
+    @property
+    def aspect(self) -> float: ...
+    def pressure_hat(self, p: float) -> float:
+        """𝒫 = p L̄ / Ȳ for a pressure p (Pa)."""
+    def pressure_from_hat(self, p_hat: float) -> float:
+        """The pressure (Pa) of a dimensionless 𝒫."""
+    def flipped(self) -> Cell:
+        """The same cell with top and bottom exchanged."""
+
+class Equilibrium:
+    """A converged equilibrium (MODEL.md §5)."""
+
+    @property
+    def pressure(self) -> float:
+        """𝒫 = p L̄/Ȳ."""
+    @property
+    def moment(self) -> float:
+        """μ̂ = μ/(Ȳ L_L)."""
+    @property
+    def phi(self) -> float:
+        """Lateral-wall angle φ (rad)."""
+    @property
+    def t_hat(self) -> float:
+        """t̂ = t/L_L."""
+    @property
+    def w_hat(self) -> float:
+        """ŵ = w/L̄."""
+    @property
+    def area_hat(self) -> float:
+        """Â = area/(L_L L̄)."""
+    @property
+    def strain_max(self) -> float:
+        """ε_max = max |α − 1| over both surface walls."""
+    @property
+    def kappa_eff_hat(self) -> float:
+        """κ̂_eff = L_L κ_eff."""
+    @property
+    def b_eff_hat(self) -> float | None:
+        """B̂_eff = B_eff/(Y L_L²/2), symmetric cells at zero moment only."""
+    @property
+    def error_estimate(self) -> float:
+        """Estimated error (relative for ŵ, t̂, Â, B̂_eff; absolute for φ, κ̂_eff, ε_max)."""
+    @property
+    def p(self) -> float:
+        """Pressure (Pa)."""
+    @property
+    def mu(self) -> float:
+        """Applied moment per unit depth (N)."""
+    @property
+    def w(self) -> float:
+        """Cell width (m)."""
+    @property
+    def t(self) -> float:
+        """Lateral-wall length (m)."""
+    @property
+    def area(self) -> float:
+        """Enclosed area per unit depth (m²)."""
+    @property
+    def kappa_eff(self) -> float:
+        """Effective curvature 2 sin φ / w (1/m)."""
+    @property
+    def b_eff(self) -> float | None:
+        """B_eff = (dκ_eff/dμ)⁻¹ at zero moment (N·m per unit depth)."""
+    @property
+    def tension(self) -> tuple[float, float]:
+        """Horizontal forces (T₊, T₋) (N/m)."""
+    @property
+    def shear(self) -> tuple[float, float]:
+        """Vertical forces (N₊, N₋) (N/m)."""
+    @property
+    def lateral_tension(self) -> float:
+        """Lateral-wall tension T̃ (N/m)."""
+    @property
+    def nodes(self) -> int: ...
+    @property
+    def cell(self) -> Cell: ...
+    def as_dict(self) -> dict[str, float]:
+        """All scalar outputs (the CLI's JSON keys)."""
+    def shape(self) -> dict[str, npt.NDArray[np.float64]]:
+        """Wall profiles: top_/bottom_ s, x, z, theta, alpha, moment; left_/right_lateral (2×2)."""
+
+def solve(cell: Cell, pressure: float, moment: float = 0.0, *, tol: float = 1e-7, max_nodes: int = 20000) -> Equilibrium:
+    """Solve one equilibrium at pressure (Pa; 𝒫 for Cell.symmetric) and moment (N per unit
+    depth). Raises ValueError for bad input and ConvergenceError if the load is not reached."""
+
+def sweep(
+    cell: Cell,
+    pressures: Sequence[float] | npt.NDArray[np.float64],
+    moment: float = 0.0,
+    *,
+    tol: float = 1e-7,
+    max_nodes: int = 20000,
+) -> dict[str, npt.NDArray[np.float64]]:
+    """Solve at each (non-decreasing) pressure along one continuation path, GIL released.
+    Returns float64 arrays keyed like the CLI's CSV columns."""
+
+def theta_max(aspect: float) -> float:
+    """Θ_max: root of sin Θ = 𝒜(π/2 − Θ) (paper eq. 7)."""
+
+def flaccid_width(theta: float) -> float:
+    """ŵ₀ = sin β/β, β = π/2 − Θ."""
+
+def flaccid_area(theta: float, aspect: float) -> float:
+    """Flaccid Â₀(Θ, 𝒜)."""
+
+def flaccid_bending_modulus(theta: float, aspect: float, bending: float) -> float:
+    """Flaccid B̂_eff⁰(Θ, 𝒜, ℬ) (docs/asymptotics.md §1)."""
+
+def turgid_bending_modulus(w0: float, t0: float, length: float, pressure: float) -> float:
+    """Paper eq. (8) in consistent units."""
+
+def turgid_bending_modulus_hat(w0_hat: float, t0_hat: float, aspect: float, pressure_hat: float) -> float:
+    """Paper eq. (8) as B̂_eff of a symmetric cell."""
+
+def membrane_limit(cell: Cell, pressure: float) -> dict[str, float]:
+    """The membrane (turgid) limit: w, t, phi, radius_top, radius_bottom, kappa_eff, kappa_eff_hat."""
+
+def flaccid_response(cell: Cell) -> dict[str, float]:
+    """kappa_eff, dkappa_dp, w, dw_dp at p = 0 (SI units)."""

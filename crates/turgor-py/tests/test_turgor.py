@@ -1,0 +1,150 @@
+"""Tests of the Python package: equality with the Rust command line, numpy types, errors,
+the GIL released during sweeps, and the example script."""
+
+import json
+import math
+import os
+import pathlib
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import turgor
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+CLI = os.environ.get("TURGOR_CLI", str(ROOT / "target" / "debug" / "turgor"))
+
+
+def cli_json(*args: str) -> dict:
+    out = subprocess.run([CLI, "solve", "--format", "json", *args], check=True, capture_output=True, text=True)
+    return json.loads(out.stdout)
+
+
+@pytest.mark.skipif(not os.path.exists(CLI), reason="the turgor binary is built by `cargo test`")
+@pytest.mark.parametrize(
+    "theta,pressure,moment",
+    [("pi/4", 0.1, 0.0), ("0", 1e-3, 0.0), ("pi/2", 0.0, 0.0), ("3pi/8", 0.05, 1e-3)],
+)
+def test_symmetric_results_equal_the_cli_to_the_last_digit(theta, pressure, moment):
+    ref = cli_json("--theta", theta, "--pressure", str(pressure), "--moment", str(moment), "--aspect", "0.5", "--bending", "1e-4")
+    t = {"pi/4": math.pi / 4, "0": 0.0, "pi/2": math.pi / 2, "3pi/8": 3 * math.pi / 8}[theta]
+    eq = turgor.solve(turgor.Cell.symmetric(0.5, 1e-4, t), pressure, moment * 0.5)
+    got = eq.as_dict()
+    for key in ["phi", "t_hat", "w_hat", "area_hat", "strain_max", "kappa_eff_hat", "error_estimate", "pressure", "moment"]:
+        assert got[key] == ref[key], key
+    assert (eq.b_eff_hat is None) == ("b_eff_hat" not in ref)
+    if eq.b_eff_hat is not None:
+        assert eq.b_eff_hat == ref["b_eff_hat"]
+
+
+@pytest.mark.skipif(not os.path.exists(CLI), reason="the turgor binary is built by `cargo test`")
+def test_config_cell_equals_the_cli():
+    path = ROOT / "examples" / "actuator.toml"
+    ref = cli_json("--config", str(path))
+    eq = turgor.solve(turgor.Cell.from_config(path), 5e3)
+    for key in ["phi", "w", "t", "kappa_eff", "b_eff", "area", "w_hat", "kappa_eff_hat"]:
+        assert getattr(eq, key) == ref[key], key
+
+
+def test_sweep_returns_float64_arrays():
+    cell = turgor.Cell.symmetric(0.5, 1e-4, np.pi / 8)
+    pressures = np.logspace(-4, -1, 7)
+    d = turgor.sweep(cell, pressures)
+    for key in ["pressure", "phi", "t_hat", "w_hat", "area_hat", "strain_max", "kappa_eff_hat", "b_eff_hat", "error_estimate"]:
+        assert isinstance(d[key], np.ndarray), key
+        assert d[key].dtype == np.float64 and d[key].shape == (7,), key
+    np.testing.assert_array_equal(d["pressure"], pressures)
+    # A sweep equals independent solves (same continuation targets → same numbers to 1e-9).
+    single = turgor.solve(cell, pressures[3])
+    assert abs(d["w_hat"][3] / single.w_hat - 1) < 1e-9
+    # Lists work too; b_eff_hat is absent at non-zero moment.
+    d = turgor.sweep(cell, [0.0, 0.01], moment=1e-4)
+    assert "b_eff_hat" not in d and d["phi"][1] > 0
+
+
+def test_shape_arrays():
+    eq = turgor.solve(turgor.Cell.symmetric(0.5, 1e-4, np.pi / 4), 0.1)
+    s = eq.shape()
+    n = len(s["top_x"])
+    for key in ["top_s", "top_x", "top_z", "top_theta", "top_alpha", "top_moment", "bottom_x", "bottom_z"]:
+        assert s[key].dtype == np.float64 and s[key].shape == (n,)
+    assert s["left_lateral"].shape == (2, 2)
+    # Left-right symmetric walls, and the top wall ends at the lateral walls' tops.
+    np.testing.assert_allclose(s["top_x"][0], -s["top_x"][-1], rtol=0, atol=1e-14)
+    np.testing.assert_allclose(s["top_x"][0], s["left_lateral"][0, 0], rtol=0, atol=1e-14)
+
+
+def test_bad_input_raises_value_error_naming_the_parameter():
+    with pytest.raises(ValueError, match="aspect"):
+        turgor.Cell.symmetric(-1.0, 1e-4, 0.5)
+    with pytest.raises(ValueError, match="theta"):
+        turgor.Cell.symmetric(0.5, 1e-4, 2.0)
+    with pytest.raises(ValueError, match="bending"):
+        turgor.Cell.symmetric(0.5, float("nan"), 0.5)
+    cell = turgor.Cell.symmetric(0.5, 1e-4, 0.5)
+    with pytest.raises(ValueError, match="pressure"):
+        turgor.solve(cell, -0.1)
+    with pytest.raises(ValueError, match="tol"):
+        turgor.solve(cell, 0.1, tol=0.0)
+    with pytest.raises(ValueError, match="top.E"):
+        wall = turgor.SurfaceWall(E=-1.0, h=1e-6, L=5e-5, theta=0.5)
+        turgor.Cell(top=wall, bottom=wall, lateral=turgor.LateralWall(E=1e8, h=1e-6, L=2e-5))
+    with pytest.raises(ValueError, match="non-decreasing"):
+        turgor.sweep(cell, [0.1, 0.01])
+
+
+def test_non_convergence_raises_convergence_error():
+    cell = turgor.Cell.symmetric(0.5, 1e-7, np.pi / 4)
+    with pytest.raises(turgor.ConvergenceError) as info:
+        turgor.solve(cell, 1.0, max_nodes=60)
+    assert isinstance(info.value, RuntimeError)
+    assert 0.0 <= info.value.pressure_reached < 1.0
+    assert "Try" in str(info.value)
+
+
+def test_asymptotics():
+    assert abs(turgor.theta_max(0.5) - 0.54093) < 1e-5
+    assert turgor.flaccid_bending_modulus(np.pi / 2, 0.5, 1e-4) == 1.0
+    b0 = 4 * math.pi * (math.pi**2 + 8) * 1e-4 / (math.pi**4 * 1e-4 + math.pi**2 - 8)
+    assert abs(turgor.flaccid_bending_modulus(0.0, 0.5, 1e-4) / b0 - 1) < 1e-13
+    assert turgor.flaccid_area(np.pi / 2, 0.5) == 1.0
+    m = turgor.membrane_limit(turgor.Cell.symmetric(0.5, 1e-8, 0.7), 0.1)
+    assert abs(m["phi"]) < 1e-12
+    r = turgor.flaccid_response(turgor.Cell.actuator(1e6))
+    assert r["kappa_eff"] < 0 < r["dkappa_dp"]
+
+
+def test_gil_is_released_during_sweeps():
+    cell = turgor.Cell.symmetric(0.5, 1e-7, np.pi / 4)
+    pressures = np.logspace(-6, 0, 31)
+
+    def run():
+        turgor.sweep(cell, pressures)
+
+    best = math.inf
+    for _ in range(3):
+        t0 = time.perf_counter()
+        run()
+        one = time.perf_counter() - t0
+        threads = [threading.Thread(target=run) for _ in range(2)]
+        t0 = time.perf_counter()
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        two = time.perf_counter() - t0
+        best = min(best, two / one)
+        if best < 1.6:
+            break
+    # Two sweeps holding the GIL would take 2× one; on 2 cores they overlap.
+    assert best < 1.6, f"two concurrent sweeps took {best:.2f}× one"
+
+
+def test_example_script_runs(tmp_path):
+    out = subprocess.run([sys.executable, str(ROOT / "examples" / "fig3.py"), str(tmp_path / "fig3.png")],
+                         check=True, capture_output=True, text=True)
+    assert "Fig. 3 sweep" in out.stdout
