@@ -884,41 +884,29 @@ pub fn draw_all(dir: &Path, data: &FigureData) -> Result<Vec<PathBuf>, CliError>
     register_font();
     std::fs::create_dir_all(dir)
         .map_err(|e| CliError::Output(format!("cannot create {}: {e}", dir.display())))?;
+    // One drawing function serves both backends (closures cannot be generic, hence the macro).
+    macro_rules! figure {
+        ($stem:literal, $size:expr, $draw:ident, $data:expr) => {
+            render(dir, $stem, $size, &|a| $draw(a, $data), &|a| {
+                $draw(a, $data)
+            })?
+        };
+    }
     let mut files = Vec::new();
-    files.extend(render(
-        dir,
-        "fig2",
-        (1300, 560),
-        &|a| draw_fig2(a, &data.symmetric),
-        &|a| draw_fig2(a, &data.symmetric),
-    )?);
-    files.extend(render(
-        dir,
-        "fig3",
-        (900, 620),
-        &|a| draw_fig3(a, &data.symmetric),
-        &|a| draw_fig3(a, &data.symmetric),
-    )?);
-    files.extend(render(
-        dir,
-        "fig5",
-        (1300, 720),
-        &|a| draw_fig5(a, &data.asymmetric),
-        &|a| draw_fig5(a, &data.asymmetric),
-    )?);
-    files.extend(render(
-        dir,
+    files.extend(figure!("fig2", (1300, 560), draw_fig2, &data.symmetric));
+    files.extend(figure!("fig3", (900, 620), draw_fig3, &data.symmetric));
+    files.extend(figure!("fig5", (1300, 720), draw_fig5, &data.asymmetric));
+    files.extend(figure!(
         "actuator",
         (900, 560),
-        &|a| draw_actuator(a, &data.actuator),
-        &|a| draw_actuator(a, &data.actuator),
-    )?);
-    files.extend(render(
-        dir,
+        draw_actuator,
+        &data.actuator
+    ));
+    files.extend(figure!(
         "outlines",
         (1000, 560),
-        &|a| draw_outlines(a, &data.outlines),
-        &|a| draw_outlines(a, &data.outlines),
-    )?);
+        draw_outlines,
+        &data.outlines
+    ));
     Ok(files)
 }
