@@ -22,6 +22,9 @@ pub struct SolveOptions {
     pub max_nodes: usize,
     /// Nodes of the initial uniform mesh for the flaccid state.
     pub initial_nodes: usize,
+    /// Target of the global error estimate: the reported solution's mesh is bisected until the
+    /// estimate is below it (or the node budget is reached; the estimate is then reported).
+    pub error_tol: f64,
 }
 
 impl Default for SolveOptions {
@@ -30,6 +33,7 @@ impl Default for SolveOptions {
             tol: 1e-7,
             max_nodes: 20_000,
             initial_nodes: 21,
+            error_tol: 1e-9,
         }
     }
 }
@@ -45,6 +49,13 @@ impl SolveOptions {
                 "max_nodes",
                 self.max_nodes as f64,
                 "in [10, 1e7]",
+            ));
+        }
+        if !(self.error_tol.is_finite() && self.error_tol > 0.0) {
+            return Err(InputError::range(
+                "error_tol",
+                self.error_tol,
+                "a finite number > 0",
             ));
         }
         if self.initial_nodes < 3 || self.initial_nodes > self.max_nodes {
@@ -127,6 +138,31 @@ impl Equilibrium {
     /// The wall shapes (physical units, cell frame).
     pub fn shape(&self) -> Shape {
         shape(&self.model, &self.cell, &self.solution)
+    }
+
+    /// Largest relative ODE defect `|S'(s) − f(s, S(s))| / (1 + |f|)` of the reported solution's
+    /// cubic interpolant, sampled at four interior points of every interval — an independent
+    /// check of the solution (the solver's own residual control uses other points and the
+    /// coarser mesh).
+    pub fn max_defect(&self) -> f64 {
+        use turgor_bvp::BvpProblem;
+        let sol = &self.solution;
+        let n = sol.n;
+        let mut v = vec![0.0; n];
+        let mut d = vec![0.0; n];
+        let mut f = vec![0.0; n];
+        let mut worst: f64 = 0.0;
+        for i in 0..sol.nodes() - 1 {
+            for t in [0.1, 0.3, 0.7, 0.9] {
+                turgor_bvp::collocation::hermite(&sol.x, &sol.y, &sol.f, n, i, t, &mut v, &mut d);
+                let s = sol.x[i] + t * (sol.x[i + 1] - sol.x[i]);
+                self.model.rhs(s, &v, &sol.p, &mut f);
+                for c in 0..n {
+                    worst = worst.max((d[c] - f[c]).abs() / (1.0 + f[c].abs()));
+                }
+            }
+        }
+        worst
     }
 
     /// The discrete solution (dimensionless, see [`CellModel`]).
@@ -233,50 +269,64 @@ fn evaluate(
             suggestion: "tighten --tol so that the adapted mesh resolves the solution".into(),
         })
     };
-    let fine = solve_fixed_mesh(
-        model,
-        coarse.resample(coarse.bisected_mesh()),
-        &opts.solver(),
-    )
-    .map_err(fail)?;
-    let sc: Scalars = scalars(model, coarse);
-    let sf: Scalars = scalars(model, &fine);
-    let (bc, bf) = if model.moment == 0.0 {
-        let bc = match coarse_lin {
-            Some(lin) => bending_stiffness(model, coarse, lin),
-            None => bending_stiffness(
-                model,
-                coarse,
-                &mut Linearization::new(model, coarse).map_err(fail)?,
-            ),
+    // Scalars and (at μ = 0) the bending stiffness of one discrete solution.
+    let measure = |sol: &Solution,
+                   lin: Option<&mut Linearization>|
+     -> Result<(Scalars, Option<f64>), Error> {
+        let b = if model.moment == 0.0 {
+            Some(match lin {
+                Some(lin) => bending_stiffness(model, sol, lin),
+                None => bending_stiffness(
+                    model,
+                    sol,
+                    &mut Linearization::new(model, sol).map_err(fail)?,
+                ),
+            })
+        } else {
+            None
         };
-        let bf = bending_stiffness(
-            model,
-            &fine,
-            &mut Linearization::new(model, &fine).map_err(fail)?,
-        );
-        (Some(bc), Some(bf))
-    } else {
-        (None, None)
+        Ok((scalars(model, sol), b))
     };
     let a = model.lateral_length;
-    let mut err = [
-        rel(sc.w, sf.w),
-        rel(sc.t, sf.t),
-        rel(sc.area, sf.area),
-        (sc.phi - sf.phi).abs(),
-        a * (sc.kappa - sf.kappa).abs(),
-        (sc.strain_max - sf.strain_max).abs(),
-    ]
-    .into_iter()
-    .fold(0.0, f64::max);
-    if let (Some(c), Some(f)) = (bc, bf) {
-        err = err.max(rel(c, f));
-    }
-    // Richardson: the bisected-mesh error of a 4th-order method is ≈ |Δ|/15. Convergence
-    // studies show it can be up to 1.7× optimistic on coarse, pre-asymptotic meshes, so the
-    // reported estimate carries a safety factor of 3: |Δ|/5.
-    let error_estimate = err / 5.0;
+    let difference = |(sc, bc): &(Scalars, Option<f64>), (sf, bf): &(Scalars, Option<f64>)| {
+        let mut err = [
+            rel(sc.w, sf.w),
+            rel(sc.t, sf.t),
+            rel(sc.area, sf.area),
+            (sc.phi - sf.phi).abs(),
+            a * (sc.kappa - sf.kappa).abs(),
+            (sc.strain_max - sf.strain_max).abs(),
+        ]
+        .into_iter()
+        .fold(0.0, f64::max);
+        if let (Some(c), Some(f)) = (bc, bf) {
+            err = err.max(rel(*c, *f));
+        }
+        err
+    };
+    // Bisect until the Richardson estimate meets `error_tol` (the residual-controlled mesh
+    // usually does at once; coarse meshes of nearly flat cells may need one more bisection).
+    // The bisected-mesh error of a 4th-order method is ≈ |Δ|/15; convergence studies show that
+    // can be up to 1.7× optimistic on coarse, pre-asymptotic meshes, so the reported estimate
+    // carries a safety factor of 3: |Δ|/5.
+    let mut coarse_sol = coarse.clone();
+    let mut coarse_out = measure(&coarse_sol, coarse_lin)?;
+    let (fine, fine_out, error_estimate) = loop {
+        let fine = solve_fixed_mesh(
+            model,
+            coarse_sol.resample(coarse_sol.bisected_mesh()),
+            &opts.solver(),
+        )
+        .map_err(fail)?;
+        let fine_out = measure(&fine, None)?;
+        let estimate = difference(&coarse_out, &fine_out) / 5.0;
+        if estimate <= opts.error_tol || 2 * fine.nodes() > opts.max_nodes {
+            break (fine, fine_out, estimate);
+        }
+        coarse_sol = fine;
+        coarse_out = fine_out;
+    };
+    let (sf, bf) = fine_out;
 
     let lref = cell.mean_length();
     let yref = cell.mean_stretching_modulus();
@@ -530,21 +580,16 @@ impl FlaccidResponse {
 pub fn flaccid_response(cell: &Cell, opts: &SolveOptions) -> Result<FlaccidResponse, Error> {
     cell.validate()?;
     opts.validate()?;
-    let (model, coarse) = flaccid_solution(cell, opts)?;
-    // Report on the bisected mesh, as `solve` does.
-    let sol = solve_fixed_mesh(
-        &model,
-        coarse.resample(coarse.bisected_mesh()),
-        &opts.solver(),
-    );
-    let sol = sol.and_then(|s| Linearization::new(&model, &s).map(|lin| (s, lin)));
-    let (sol, mut lin) = sol.map_err(|cause| {
+    // The reported flaccid solution (with its error control), linearised in pressure.
+    let eq = solve(cell, &Load::default(), opts)?;
+    let (model, sol) = (eq.model, &eq.solution);
+    let mut lin = Linearization::new(&model, sol).map_err(|cause| {
         Error::Convergence(ConvergenceError {
             what: "pressure 𝒫",
             reached: 0.0,
             target: 0.0,
             step: 0.0,
-            residual: coarse.max_residual,
+            residual: sol.max_residual,
             cause: cause.to_string(),
             suggestion: "check the cell geometry".into(),
         })
