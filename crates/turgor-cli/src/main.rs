@@ -9,6 +9,7 @@ mod report;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use output::SweepRow;
 use rayon::prelude::*;
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -16,7 +17,7 @@ use std::process::ExitCode;
 use thiserror::Error;
 use turgor::config::{load_config, SweepRange};
 use turgor::units::parse_angle;
-use turgor::{solve, sweep_pressures, Cell, Equilibrium, InputError, Load, SolveOptions};
+use turgor::{solve, sweep_pressures, Cell, InputError, Load, SolveOptions};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -181,6 +182,8 @@ enum CliError {
     Convergence(#[from] turgor::ConvergenceError),
     #[error("{0}")]
     Output(String),
+    #[error("{0}")]
+    Interrupted(String),
 }
 
 impl From<turgor::Error> for CliError {
@@ -188,6 +191,7 @@ impl From<turgor::Error> for CliError {
         match e {
             turgor::Error::Input(i) => CliError::Input(i),
             turgor::Error::Convergence(c) => CliError::Convergence(c),
+            turgor::Error::Stopped(s) => CliError::Interrupted(s),
         }
     }
 }
@@ -197,6 +201,7 @@ impl CliError {
         match self {
             CliError::Input(_) => 2,
             CliError::Convergence(_) | CliError::Output(_) => 1,
+            CliError::Interrupted(_) => 130,
         }
     }
 }
@@ -241,6 +246,11 @@ fn run_solve(args: SolveArgs) -> Result<(), CliError> {
         }
     };
     let eq = solve(&cell, &load, &opts)?;
+    if args.format == SolveFormat::Json {
+        for w in eq.warnings() {
+            eprintln!("warning: {w}");
+        }
+    }
     if let Some(path) = &args.shape {
         output::write_atomically(path, |w| output::write_shape(w, &eq.shape()))?;
     }
@@ -338,46 +348,128 @@ fn run_sweep(args: SweepArgs) -> Result<(), CliError> {
             .build_global();
     }
     let pb = progress_bar((jobs.len() * pressures.len()) as u64, args.quiet);
-    // One continuation path per Θ, in parallel across paths (each path is sequential).
-    let per_job: Vec<Result<Vec<(f64, Equilibrium)>, turgor::Error>> = jobs
+    // Ctrl-C stops every path at its next state; the rows done are still written.
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        // Fails only if a handler is already installed (then that one is used).
+        let _ = ctrlc::set_handler(move || stop.store(true, std::sync::atomic::Ordering::SeqCst));
+    }
+    // One continuation path per Θ, in parallel across paths (each path is sequential). A path
+    // that fails keeps the rows it finished.
+    let per_job: Vec<(Vec<SweepRow>, Option<turgor::Error>)> = jobs
         .par_iter()
         .map(|(theta, cell)| {
             let mut rows = Vec::with_capacity(pressures.len());
-            sweep_pressures(cell, &pressures, moment, &opts, |eq| {
-                rows.push((*theta, eq));
+            let mut next = 0usize;
+            let result = sweep_pressures(cell, &pressures, moment, &opts, |eq| {
+                if stop.load(std::sync::atomic::Ordering::SeqCst) {
+                    return Err(turgor::Error::Stopped("interrupted (Ctrl-C)".into()));
+                }
+                rows.push(SweepRow::Done(eq));
+                next += 1;
                 pb.inc(1);
                 Ok(())
-            })?;
-            Ok(rows)
+            });
+            let err = result.err();
+            if let Some(e) = &err {
+                let pressure = pressures
+                    .get(next)
+                    .map(|&p| cell.pressure_hat(p))
+                    .unwrap_or(f64::NAN);
+                rows.push(SweepRow::Stopped {
+                    theta: *theta,
+                    pressure,
+                    message: format!("stopped: {e}"),
+                });
+            }
+            (rows, err)
         })
         .collect();
-    let mut rows: Vec<(f64, Equilibrium)> = Vec::with_capacity(jobs.len() * pressures.len());
-    for r in per_job {
-        rows.extend(r?);
-    }
     pb.finish_and_clear();
+    let mut rows: Vec<SweepRow> = Vec::with_capacity(jobs.len() * pressures.len());
+    let mut first_error = None;
+    for (r, e) in per_job {
+        rows.extend(r);
+        if first_error.is_none() {
+            first_error = e;
+        }
+    }
+    // Bad input is found before any state is solved: then there is nothing to write.
+    if let Some(turgor::Error::Input(e)) = first_error {
+        return Err(e.into());
+    }
+    report_warnings(&rows);
     let write = |w: &mut dyn std::io::Write| match args.format {
         SweepFormat::Csv => output::write_csv(w, &rows, mode),
         SweepFormat::Json => output::write_json_rows(w, &rows, mode),
     };
-    match &args.out {
-        Some(path) => output::write_atomically(path, write)?,
+    let written = match &args.out {
+        Some(path) => output::write_atomically(path, write),
         None => {
             let stdout = std::io::stdout();
             let mut lock = stdout.lock();
             match write(&mut lock) {
-                Ok(()) => {}
+                Ok(()) => Ok(()),
                 // A closed pipe (`turgor sweep | head`) is the reader's choice, not an error.
-                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {}
-                Err(e) => {
-                    return Err(CliError::Output(format!(
-                        "cannot write to standard output: {e}"
-                    )))
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+                Err(e) => Err(CliError::Output(format!(
+                    "cannot write to standard output: {e}"
+                ))),
+            }
+        }
+    };
+    written?;
+    match first_error {
+        None => Ok(()),
+        Some(e) => {
+            let done = rows
+                .iter()
+                .filter(|r| matches!(r, SweepRow::Done(_)))
+                .count();
+            eprintln!(
+                "{done} of {} states were solved and written; the stopped paths are marked in the status column",
+                jobs.len() * pressures.len()
+            );
+            Err(e.into())
+        }
+    }
+}
+
+/// Summarise the validity warnings of a sweep on standard error (one line per kind).
+fn report_warnings(rows: &[SweepRow]) {
+    let mut strain = (0usize, f64::NAN, f64::NAN);
+    let mut crossing = (0usize, f64::NAN, f64::NAN);
+    for r in rows {
+        if let SweepRow::Done(eq) = r {
+            for w in eq.warnings() {
+                let slot = match w {
+                    turgor::validity::Warning::LargeStrain { .. } => &mut strain,
+                    _ => &mut crossing,
+                };
+                if slot.0 == 0 {
+                    slot.1 = eq.cell.top.clamp_angle;
+                    slot.2 = eq.pressure_hat;
                 }
+                slot.0 += 1;
             }
         }
     }
-    Ok(())
+    if strain.0 > 0 {
+        eprintln!(
+            "warning: ε_max > {} in {} states (first at Θ = {:.4}, 𝒫 = {:.3e}): Hooke's law is doubtful there (see the warnings column)",
+            turgor::validity::STRAIN_WARNING,
+            strain.0,
+            strain.1,
+            strain.2
+        );
+    }
+    if crossing.0 > 0 {
+        eprintln!(
+            "warning: walls cross in {} states (first at Θ = {:.4}, 𝒫 = {:.3e}): not physical",
+            crossing.0, crossing.1, crossing.2
+        );
+    }
 }
 
 fn actuator_moduli(text: &[String]) -> Result<Vec<f64>, InputError> {

@@ -23,8 +23,28 @@ const DIMENSIONAL: [&str; 12] = [
     "lateral_tension",
 ];
 
-/// The output fields of an equilibrium for a mode, in order: `(key, value)`, `None` where
-/// the quantity is not defined (e.g. `b_eff_hat` at non-zero moment).
+/// The names of the output fields for a mode, in order.
+pub fn field_names(mode: Mode) -> Vec<&'static str> {
+    let mut out = vec!["theta"];
+    match mode {
+        Mode::Symmetric { .. } => {
+            out.extend(["aspect", "bending"]);
+            out.extend(
+                Equilibrium::RECORD_KEYS
+                    .iter()
+                    .filter(|k| !DIMENSIONAL.contains(k)),
+            );
+        }
+        Mode::Physical => {
+            out.push("theta_bottom");
+            out.extend(Equilibrium::RECORD_KEYS);
+        }
+    }
+    out
+}
+
+/// The output fields of an equilibrium for a mode, in the order of [`field_names`]:
+/// `(key, value)`, `None` where the quantity is not defined (e.g. `b_eff_hat` at non-zero moment).
 pub fn fields(eq: &Equilibrium, mode: Mode) -> Vec<(&'static str, Option<f64>)> {
     let mut out: Vec<(&'static str, Option<f64>)> = Vec::new();
     out.push(("theta", Some(eq.cell.top.clamp_angle)));
@@ -44,6 +64,26 @@ pub fn fields(eq: &Equilibrium, mode: Mode) -> Vec<(&'static str, Option<f64>)> 
         }
     }
     out
+}
+
+/// One row of a sweep: a converged state, or the point where a Θ path stopped.
+pub enum SweepRow {
+    /// A converged state.
+    Done(Equilibrium),
+    /// The path of clamping angle `theta` stopped before dimensionless pressure `pressure`.
+    Stopped {
+        theta: f64,
+        pressure: f64,
+        message: String,
+    },
+}
+
+fn warnings_text(eq: &Equilibrium) -> String {
+    eq.warnings()
+        .iter()
+        .map(|w| w.to_string())
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 fn describe(key: &str) -> &'static str {
@@ -79,7 +119,7 @@ fn describe(key: &str) -> &'static str {
     }
 }
 
-/// A readable table: one line per output.
+/// A readable table: one line per output, then the validity warnings.
 pub fn table(eq: &Equilibrium, mode: Mode) -> String {
     let mut s = String::new();
     for (k, v) in fields(eq, mode) {
@@ -90,10 +130,14 @@ pub fn table(eq: &Equilibrium, mode: Mode) -> String {
         };
         s.push_str(&format!("{k:<16} {val:>20}  {}\n", describe(k)));
     }
+    for w in eq.warnings() {
+        s.push_str(&format!("warning: {w}\n"));
+    }
     s
 }
 
-/// A JSON object of the outputs (undefined quantities omitted).
+/// A JSON object of the outputs (undefined quantities omitted), with the list of validity
+/// `warnings`.
 pub fn json_object(eq: &Equilibrium, mode: Mode) -> Value {
     let mut m = Map::new();
     for (k, v) in fields(eq, mode) {
@@ -106,40 +150,77 @@ pub fn json_object(eq: &Equilibrium, mode: Mode) -> Value {
             m.insert(k.to_string(), val);
         }
     }
+    let warnings: Vec<Value> = eq
+        .warnings()
+        .iter()
+        .map(|w| Value::from(w.to_string()))
+        .collect();
+    m.insert("warnings".into(), Value::Array(warnings));
     Value::Object(m)
 }
 
-/// CSV of sweep rows: a header of keys, one row per state, empty cells where undefined.
-pub fn write_csv(
-    w: &mut dyn Write,
-    rows: &[(f64, Equilibrium)],
-    mode: Mode,
-) -> std::io::Result<()> {
+/// CSV of sweep rows: a header of keys, one row per state, empty cells where undefined, and
+/// two text columns: `status` (`ok`, or why a path stopped) and `warnings`.
+pub fn write_csv(w: &mut dyn Write, rows: &[SweepRow], mode: Mode) -> std::io::Result<()> {
     let mut wr = csv::Writer::from_writer(w);
-    let mut header_done = false;
-    for (_, eq) in rows {
-        let f = fields(eq, mode);
-        if !header_done {
-            wr.write_record(f.iter().map(|(k, _)| *k))?;
-            header_done = true;
+    let names = field_names(mode);
+    wr.write_record(names.iter().copied().chain(["status", "warnings"]))?;
+    for row in rows {
+        match row {
+            SweepRow::Done(eq) => {
+                let mut rec: Vec<String> = fields(eq, mode)
+                    .iter()
+                    .map(|(k, v)| match v {
+                        Some(x) if *k == "nodes" => format!("{x:.0}"),
+                        Some(x) => format!("{x:e}"),
+                        None => String::new(),
+                    })
+                    .collect();
+                rec.push("ok".into());
+                rec.push(warnings_text(eq));
+                wr.write_record(rec)?;
+            }
+            SweepRow::Stopped {
+                theta,
+                pressure,
+                message,
+            } => {
+                let rec: Vec<String> = names
+                    .iter()
+                    .map(|k| match *k {
+                        "theta" => format!("{theta:e}"),
+                        "pressure" => format!("{pressure:e}"),
+                        _ => String::new(),
+                    })
+                    .chain([message.clone(), String::new()])
+                    .collect();
+                wr.write_record(rec)?;
+            }
         }
-        wr.write_record(f.iter().map(|(k, v)| match v {
-            Some(x) if *k == "nodes" => format!("{x:.0}"),
-            Some(x) => format!("{x:e}"),
-            None => String::new(),
-        }))?;
     }
     wr.flush()?;
     Ok(())
 }
 
-/// A JSON array of sweep rows.
-pub fn write_json_rows(
-    w: &mut dyn Write,
-    rows: &[(f64, Equilibrium)],
-    mode: Mode,
-) -> std::io::Result<()> {
-    let arr: Vec<Value> = rows.iter().map(|(_, eq)| json_object(eq, mode)).collect();
+/// A JSON array of sweep rows (stopped paths as `{theta, pressure, status}`).
+pub fn write_json_rows(w: &mut dyn Write, rows: &[SweepRow], mode: Mode) -> std::io::Result<()> {
+    let arr: Vec<Value> = rows
+        .iter()
+        .map(|r| match r {
+            SweepRow::Done(eq) => {
+                let mut v = json_object(eq, mode);
+                v["status"] = Value::from("ok");
+                v
+            }
+            SweepRow::Stopped {
+                theta,
+                pressure,
+                message,
+            } => {
+                serde_json::json!({ "theta": theta, "pressure": pressure, "status": message })
+            }
+        })
+        .collect();
     serde_json::to_writer_pretty(&mut *w, &arr)?;
     writeln!(w)
 }

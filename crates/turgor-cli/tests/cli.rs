@@ -302,7 +302,7 @@ fn bad_config_files_exit_2() {
 }
 
 #[test]
-fn non_convergence_exits_1_and_leaves_no_file() {
+fn non_convergence_exits_1_and_keeps_the_rows_done() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("sweep.csv");
     // A node budget far too small for the boundary layers at 𝒫 = 1, ℬ = 1e-7.
@@ -313,21 +313,92 @@ fn non_convergence_exits_1_and_leaves_no_file() {
         "--bending",
         "1e-7",
         "--points",
-        "5",
+        "7",
         "--max-nodes",
-        "60",
+        "200",
         "--out",
         path.to_str().unwrap(),
     ]);
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
     let msg = stderr(&out);
     assert!(msg.contains("pressure") && msg.contains("Try"), "{msg}");
-    assert!(!path.exists(), "no output file after a failed sweep");
+    // The rows finished are written (atomically), and the stopped path is marked.
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut rd = csv::Reader::from_reader(text.as_bytes());
+    let header: Vec<String> = rd.headers().unwrap().iter().map(String::from).collect();
+    let status = header.iter().position(|h| h == "status").unwrap();
+    let rows: Vec<csv::StringRecord> = rd.records().map(|r| r.unwrap()).collect();
+    assert!(rows.len() >= 2, "{text}");
+    assert!(rows[..rows.len() - 1].iter().all(|r| &r[status] == "ok"));
+    assert!(
+        rows.last().unwrap()[status].starts_with("stopped"),
+        "{text}"
+    );
     assert_eq!(
         std::fs::read_dir(dir.path()).unwrap().count(),
-        0,
+        1,
         "no temporary files left"
     );
+}
+
+#[test]
+fn ctrl_c_leaves_a_valid_file_of_the_rows_done() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("long.csv");
+    let child = Command::new(env!("CARGO_BIN_EXE_turgor"))
+        .args([
+            "sweep",
+            "--bending",
+            "1e-7",
+            "--points",
+            "400",
+            "--threads",
+            "1",
+            "--out",
+            path.to_str().unwrap(),
+        ])
+        .env("CI", "1")
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut rd = csv::Reader::from_reader(text.as_bytes());
+    let rows: Vec<csv::StringRecord> = rd.records().map(|r| r.unwrap()).collect();
+    assert!(
+        rows.len() > 1 && rows.len() < 5 * 400,
+        "{} rows",
+        rows.len()
+    );
+    assert!(text.contains("interrupted"));
+}
+
+#[test]
+fn large_strain_is_warned_not_failed() {
+    let out = turgor(&["solve", "--pressure", "0.5", "--format", "json"]);
+    let v = json(&out);
+    assert!(v["warnings"][0].as_str().unwrap().contains("Hooke"));
+    assert!(stderr(&out).contains("warning"));
+    let v = json(&turgor(&[
+        "solve",
+        "--pressure",
+        "0.001",
+        "--format",
+        "json",
+    ]));
+    assert_eq!(v["warnings"].as_array().unwrap().len(), 0);
 }
 
 #[test]

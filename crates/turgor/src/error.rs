@@ -100,4 +100,7 @@ pub enum Error {
     /// Non-convergence.
     #[error(transparent)]
     Convergence(#[from] ConvergenceError),
+    /// The caller stopped the computation (e.g. on Ctrl-C).
+    #[error("stopped: {0}")]
+    Stopped(String),
 }

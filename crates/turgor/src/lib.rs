@@ -24,6 +24,7 @@ pub mod model;
 pub mod paper;
 pub mod solve;
 pub mod units;
+pub mod validity;
 pub mod walls;
 
 pub use error::{ConvergenceError, Error, InputError};

@@ -178,31 +178,64 @@ impl Equilibrium {
     /// Scalar outputs as `(key, value)` pairs in a fixed order: the keys of the JSON and CSV
     /// output. Optional outputs that are not defined are `None`.
     pub fn record(&self) -> Vec<(&'static str, Option<f64>)> {
-        vec![
-            ("pressure", Some(self.pressure_hat)),
-            ("moment", Some(self.moment_hat)),
-            ("phi", Some(self.phi)),
-            ("t_hat", Some(self.t_hat)),
-            ("w_hat", Some(self.w_hat)),
-            ("area_hat", Some(self.area_hat)),
-            ("strain_max", Some(self.strain_max)),
-            ("kappa_eff_hat", Some(self.kappa_eff_hat)),
-            ("b_eff_hat", self.b_eff_hat),
-            ("error_estimate", Some(self.error_estimate)),
-            ("p", Some(self.load.pressure)),
-            ("mu", Some(self.load.moment)),
-            ("w", Some(self.w)),
-            ("t", Some(self.t)),
-            ("area", Some(self.area)),
-            ("kappa_eff", Some(self.kappa_eff)),
-            ("b_eff", self.b_eff),
-            ("tension_top", Some(self.tension[0])),
-            ("tension_bottom", Some(self.tension[1])),
-            ("shear_top", Some(self.shear[0])),
-            ("shear_bottom", Some(self.shear[1])),
-            ("lateral_tension", Some(self.lateral_tension)),
-            ("nodes", Some(self.nodes as f64)),
-        ]
+        let values = [
+            Some(self.pressure_hat),
+            Some(self.moment_hat),
+            Some(self.phi),
+            Some(self.t_hat),
+            Some(self.w_hat),
+            Some(self.area_hat),
+            Some(self.strain_max),
+            Some(self.kappa_eff_hat),
+            self.b_eff_hat,
+            Some(self.error_estimate),
+            Some(self.load.pressure),
+            Some(self.load.moment),
+            Some(self.w),
+            Some(self.t),
+            Some(self.area),
+            Some(self.kappa_eff),
+            self.b_eff,
+            Some(self.tension[0]),
+            Some(self.tension[1]),
+            Some(self.shear[0]),
+            Some(self.shear[1]),
+            Some(self.lateral_tension),
+            Some(self.nodes as f64),
+        ];
+        Self::RECORD_KEYS.into_iter().zip(values).collect()
+    }
+
+    /// The keys of [`Equilibrium::record`], in order.
+    pub const RECORD_KEYS: [&'static str; 23] = [
+        "pressure",
+        "moment",
+        "phi",
+        "t_hat",
+        "w_hat",
+        "area_hat",
+        "strain_max",
+        "kappa_eff_hat",
+        "b_eff_hat",
+        "error_estimate",
+        "p",
+        "mu",
+        "w",
+        "t",
+        "area",
+        "kappa_eff",
+        "b_eff",
+        "tension_top",
+        "tension_bottom",
+        "shear_top",
+        "shear_bottom",
+        "lateral_tension",
+        "nodes",
+    ];
+
+    /// Limits of validity of this solution (large strain, crossing walls).
+    pub fn warnings(&self) -> Vec<crate::validity::Warning> {
+        crate::validity::warnings(self)
     }
 }
 
