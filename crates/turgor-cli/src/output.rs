@@ -8,7 +8,9 @@ use turgor::equilibrium::Shape;
 use turgor::Equilibrium;
 
 /// Keys that are dimensional (SI): reported for config-file cells only.
-const DIMENSIONAL: [&str; 12] = [
+const DIMENSIONAL: [&str; 14] = [
+    "k2d",
+    "y_eff",
     "p",
     "mu",
     "w",
@@ -101,6 +103,10 @@ fn describe(key: &str) -> &'static str {
         "strain_max" => "maximal wall strain ε_max = max|α − 1|",
         "kappa_eff_hat" => "effective curvature κ̂_eff = L_L κ_eff",
         "b_eff_hat" => "effective bending modulus B̂_eff = B_eff/(Y L_L²/2)",
+        "k2d_hat" => "effective bulk modulus K̂_2D = K_2D L̄/Ȳ, K_2D = A dp/dA",
+        "y_eff_hat" => "effective stretching modulus Ŷ_eff = Y_eff/Ȳ, Y_eff = w dτ/dw",
+        "k2d" => "effective bulk modulus K_2D [Pa]",
+        "y_eff" => "effective stretching modulus Y_eff [N/m]",
         "error_estimate" => "estimated error of the outputs (relative; φ, κ̂, ε absolute)",
         "p" => "pressure [Pa]",
         "mu" => "applied moment per unit depth [N]",

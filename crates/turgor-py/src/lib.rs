@@ -23,6 +23,7 @@ create_exception!(
 fn to_py_err(py: Python<'_>, e: Error) -> PyErr {
     match e {
         Error::Input(i) => PyValueError::new_err(i.to_string()),
+        Error::Stopped(s) => pyo3::exceptions::PyKeyboardInterrupt::new_err(s),
         Error::Convergence(c) => {
             let err = ConvergenceError::new_err(c.to_string());
             let value = err.value(py);
@@ -255,7 +256,7 @@ equilibrium_methods! {
     area_hat => "Â = area/(L_L L̄).",
     strain_max => "ε_max = max |α − 1|.",
     kappa_eff_hat => "κ̂_eff = L_L κ_eff.",
-    error_estimate => "Estimated error of the outputs (relative for ŵ, t̂, Â, B̂_eff; absolute for φ, κ̂_eff, ε_max).",
+    error_estimate => "Estimated error of the outputs (relative for ŵ, t̂, Â, B̂_eff, K̂_2D, Ŷ_eff; absolute for φ, κ̂_eff, ε_max).",
     w => "Cell width (m).",
     t => "Lateral-wall length (m).",
     area => "Enclosed area per unit depth (m²).",
@@ -291,6 +292,26 @@ equilibrium_methods! {
     #[getter]
     fn b_eff(&self) -> Option<f64> {
         self.0.b_eff
+    }
+    /// K̂_2D = K_2D L̄/Ȳ (zero moment only), else None.
+    #[getter]
+    fn k2d_hat(&self) -> Option<f64> {
+        self.0.k2d_hat
+    }
+    /// Effective bulk modulus K_2D = A (dA/dp)⁻¹ (Pa), zero moment only.
+    #[getter]
+    fn k2d(&self) -> Option<f64> {
+        self.0.k2d
+    }
+    /// Ŷ_eff = Y_eff/Ȳ (zero moment only), else None.
+    #[getter]
+    fn y_eff_hat(&self) -> Option<f64> {
+        self.0.y_eff_hat
+    }
+    /// Effective stretching modulus Y_eff = w (dw/dτ)⁻¹ (N/m), zero moment only.
+    #[getter]
+    fn y_eff(&self) -> Option<f64> {
+        self.0.y_eff
     }
     /// Forces (T₊, T₋) (N/m).
     #[getter]

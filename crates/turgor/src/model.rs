@@ -77,6 +77,9 @@ pub struct CellModel {
     pub pressure: f64,
     /// `μ / (Ȳ L̄)`.
     pub moment: f64,
+    /// Applied in-plane tension per unit depth `τ / Ȳ`, shared equally by the two surface
+    /// walls (`T₊ + T₋ = p t cos φ + τ`); zero except when computing `Y_eff`.
+    pub tension: f64,
 }
 
 /// Wall forces `T_σ`, `N_σ` and their derivatives with respect to `[w, φ, t]`, `p`, `μ`.
@@ -116,6 +119,7 @@ impl CellModel {
             lateral_stretching: cell.lateral.stretching_modulus() / yref,
             pressure: load.pressure * lref / yref,
             moment: load.moment / (yref * lref),
+            tension: 0.0,
         }
     }
 
@@ -143,9 +147,9 @@ impl CellModel {
             f.n[i] = sigma * p * w / 2.0 + p * t / 2.0 * sp;
             f.dn[i] = [sigma * p / 2.0, p * t / 2.0 * cp, p / 2.0 * sp];
             f.dn_dp[i] = sigma * w / 2.0 + t / 2.0 * sp;
-            // T_σ = ½ [p t cos φ + σ (2μ/t − p w sin φ)/cos φ]
+            // T_σ = ½ [p t cos φ + τ + σ (2μ/t − p w sin φ)/cos φ]
             let d = 2.0 * mu / t - p * w * sp;
-            f.t[i] = 0.5 * (p * t * cp + sigma * d / cp);
+            f.t[i] = 0.5 * (p * t * cp + self.tension + sigma * d / cp);
             f.dt[i] = [
                 -0.5 * sigma * p * sp / cp,
                 0.5 * (-p * t * sp + sigma * (d * sp / (cp * cp) - p * w)),
@@ -157,10 +161,13 @@ impl CellModel {
         f
     }
 
-    /// Lateral-wall tension `T̃ = p w/(2 cos φ) − μ tan φ / t` (paper eq. 1).
+    /// Lateral-wall tension `T̃ = N₊ cos φ − T₊ sin φ = p w/(2 cos φ) − μ tan φ / t − (τ/2) sin φ`
+    /// (paper eq. 1; the last term only with an applied tension).
     pub fn lateral_tension(&self, params: &[f64]) -> f64 {
         let (w, phi, t) = (params[W], params[PHI], params[T]);
-        self.pressure * w / (2.0 * phi.cos()) - self.moment * phi.tan() / t
+        self.pressure * w / (2.0 * phi.cos())
+            - self.moment * phi.tan() / t
+            - 0.5 * self.tension * phi.sin()
     }
 }
 
@@ -327,7 +334,8 @@ impl BvpProblem for CellModel {
         let r = self.lateral_length / self.lateral_stretching;
         let (pr, mu) = (self.pressure, self.moment);
         dgdp[4 * k + W] = -r * pr / (2.0 * cp);
-        dgdp[4 * k + PHI] = -r * (pr * w * sp / (2.0 * cp * cp) - mu / (t * cp * cp));
+        dgdp[4 * k + PHI] =
+            -r * (pr * w * sp / (2.0 * cp * cp) - mu / (t * cp * cp) - 0.5 * self.tension * cp);
         dgdp[4 * k + T] = 1.0 - r * mu * sp / (cp * t * t);
     }
 }
@@ -339,6 +347,8 @@ pub enum Datum {
     Pressure,
     /// The dimensionless moment `μ/(Ȳ L̄)`.
     Moment,
+    /// The dimensionless applied tension `τ/Ȳ` (for `Y_eff`).
+    Tension,
 }
 
 /// `∂(cell problem)/∂(datum)`, for continuation tangents and exact sensitivities.
@@ -363,6 +373,7 @@ impl DataDerivative for ModelDerivative {
                 out[4 * i + r] = match self.datum {
                     Datum::Pressure => d_p[r] + d_t[r] * forces.dt_dp[i] + d_n[r] * forces.dn_dp[i],
                     Datum::Moment => d_t[r] * forces.dt_dmu[i],
+                    Datum::Tension => d_t[r] * 0.5,
                 };
             }
         }
@@ -377,6 +388,7 @@ impl DataDerivative for ModelDerivative {
         out[4] = match self.datum {
             Datum::Pressure => -r * w / (2.0 * phi.cos()),
             Datum::Moment => r * phi.tan() / t,
+            Datum::Tension => r * 0.5 * phi.sin(),
         };
     }
 }
@@ -405,13 +417,17 @@ mod tests {
             thickness: 0.04,
             length: 0.6,
         };
-        CellModel::new(
+        let m = CellModel::new(
             &Cell::new(top, bottom, lateral).unwrap(),
             &Load {
                 pressure: 0.02,
                 moment: 0.003,
             },
-        )
+        );
+        CellModel {
+            tension: 0.004,
+            ..m
+        }
     }
 
     #[test]
@@ -428,7 +444,7 @@ mod tests {
         let m = asymmetric_model();
         let y = [0.1, 0.05, 0.7, -0.002, 0.2, -0.03, -0.4, 0.001];
         let p = [0.8, 0.12, 0.55];
-        for datum in [Datum::Pressure, Datum::Moment] {
+        for datum in [Datum::Pressure, Datum::Moment, Datum::Tension] {
             let d = ModelDerivative { model: m, datum };
             let h = 1e-6;
             let (mp, mm) = match datum {
@@ -437,6 +453,16 @@ mod tests {
                     m.with_pressure(m.pressure - h),
                 ),
                 Datum::Moment => (m.with_moment(m.moment + h), m.with_moment(m.moment - h)),
+                Datum::Tension => (
+                    CellModel {
+                        tension: m.tension + h,
+                        ..m
+                    },
+                    CellModel {
+                        tension: m.tension - h,
+                        ..m
+                    },
+                ),
             };
             let mut an = [0.0; 8];
             d.rhs_dq(0.3, &y, &p, &mut an);
@@ -472,8 +498,8 @@ mod tests {
         let p = [0.8, 0.12, 0.55];
         let f = m.forces(&p);
         let (w, phi, t) = (p[0], p[1], p[2]);
-        // Horizontal balance and moment balance (MODEL.md §3).
-        assert!((f.t[0] + f.t[1] - m.pressure * t * phi.cos()).abs() < 1e-15);
+        // Horizontal balance (with the applied tension) and moment balance (MODEL.md §3).
+        assert!((f.t[0] + f.t[1] - m.pressure * t * phi.cos() - m.tension).abs() < 1e-15);
         let mu = t / 2.0 * (m.pressure * w * phi.sin() + phi.cos() * (f.t[0] - f.t[1]));
         assert!((mu - m.moment).abs() < 1e-15);
         // T̃ = N₊ cos φ − T₊ sin φ = −N₋ cos φ + T₋ sin φ.

@@ -117,13 +117,23 @@ pub struct Equilibrium {
     pub b_eff: Option<f64>,
     /// `B̂_eff = B_eff / (Y L_L²/2)` for a symmetric cell at `μ = 0`.
     pub b_eff_hat: Option<f64>,
+    /// Effective bulk modulus `K_2D = A (dA/dp)⁻¹` at `μ = 0` (Pa): the resistance of the
+    /// enclosed area to pressure (docs/moduli.md).
+    pub k2d: Option<f64>,
+    /// `K̂_2D = K_2D L̄ / Ȳ`.
+    pub k2d_hat: Option<f64>,
+    /// Effective stretching modulus `Y_eff = w (dw/dτ)⁻¹` at `μ = 0` and fixed pressure (N/m):
+    /// the resistance of the cell width to an applied in-plane tension `τ` (docs/moduli.md).
+    pub y_eff: Option<f64>,
+    /// `Ŷ_eff = Y_eff / Ȳ`.
+    pub y_eff_hat: Option<f64>,
     /// Horizontal forces `T₊, T₋` between surface and lateral walls (N/m).
     pub tension: [f64; 2],
     /// Vertical forces `N₊, N₋` (N/m).
     pub shear: [f64; 2],
     /// Lateral-wall tension `T̃` (N/m).
     pub lateral_tension: f64,
-    /// Estimated error of the outputs: the largest over `ŵ, t̂, Â, B̂_eff` (relative) and
+    /// Estimated error of the outputs: the largest over `ŵ, t̂, Â, B̂_eff, K̂_2D, Ŷ_eff` (relative) and
     /// `φ, κ̂_eff, ε_max` (absolute) of `|q_h − q_{h/2}|/5`: three times the Richardson
     /// estimate `|q_h − q_{h/2}|/15` of the error of the reported (bisected-mesh) values of
     /// this 4th-order method (a safety factor; see the convergence-study tests).
@@ -188,6 +198,8 @@ impl Equilibrium {
             Some(self.strain_max),
             Some(self.kappa_eff_hat),
             self.b_eff_hat,
+            self.k2d_hat,
+            self.y_eff_hat,
             Some(self.error_estimate),
             Some(self.load.pressure),
             Some(self.load.moment),
@@ -196,6 +208,8 @@ impl Equilibrium {
             Some(self.area),
             Some(self.kappa_eff),
             self.b_eff,
+            self.k2d,
+            self.y_eff,
             Some(self.tension[0]),
             Some(self.tension[1]),
             Some(self.shear[0]),
@@ -207,7 +221,7 @@ impl Equilibrium {
     }
 
     /// The keys of [`Equilibrium::record`], in order.
-    pub const RECORD_KEYS: [&'static str; 23] = [
+    pub const RECORD_KEYS: [&'static str; 27] = [
         "pressure",
         "moment",
         "phi",
@@ -217,6 +231,8 @@ impl Equilibrium {
         "strain_max",
         "kappa_eff_hat",
         "b_eff_hat",
+        "k2d_hat",
+        "y_eff_hat",
         "error_estimate",
         "p",
         "mu",
@@ -225,6 +241,8 @@ impl Equilibrium {
         "area",
         "kappa_eff",
         "b_eff",
+        "k2d",
+        "y_eff",
         "tension_top",
         "tension_bottom",
         "shear_top",
@@ -252,6 +270,10 @@ impl Family for LoadFamily {
         match self.datum {
             Datum::Pressure => self.base.with_pressure(lambda),
             Datum::Moment => self.base.with_moment(lambda),
+            Datum::Tension => CellModel {
+                tension: lambda,
+                ..self.base
+            },
         }
     }
     fn derivative(&self, lambda: f64) -> ModelDerivative {
@@ -262,19 +284,68 @@ impl Family for LoadFamily {
     }
 }
 
-/// Dimensionless `B = (dκ/dμ)⁻¹` at `μ = 0` from the factored Newton matrix of a converged
-/// solution.
-fn bending_stiffness(model: &CellModel, sol: &Solution, lin: &mut Linearization) -> f64 {
-    let d = lin.sensitivity(
-        model,
-        &ModelDerivative {
-            model: *model,
-            datum: Datum::Moment,
-        },
-    );
+/// The effective moduli of a converged solution at `μ = 0`, dimensionless (lengths over `L̄`,
+/// forces over `Ȳ`), all from one factored Newton matrix (implicit-function theorem):
+///
+/// * `b = (dκ_eff/dμ)⁻¹`, the effective bending modulus (paper §II.C);
+/// * `k2d = A (dA/dp)⁻¹`, the effective bulk modulus of the enclosed area;
+/// * `y_eff = w (dw/dτ)⁻¹`, the effective stretching modulus under an applied in-plane
+///   tension `τ` (per unit depth, shared by the two surface walls) at fixed pressure.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Moduli {
+    b: f64,
+    k2d: f64,
+    y_eff: f64,
+}
+
+fn moduli(model: &CellModel, sol: &Solution, lin: &mut Linearization) -> Moduli {
+    let mut sens = |datum| {
+        lin.sensitivity(
+            model,
+            &ModelDerivative {
+                model: *model,
+                datum,
+            },
+        )
+    };
+    let dm = sens(Datum::Moment);
+    let dp = sens(Datum::Pressure);
+    let dt = sens(Datum::Tension);
     let (w, phi) = (sol.p[W], sol.p[PHI]);
-    let dkappa = 2.0 * phi.cos() * d.dp[PHI] / w - 2.0 * phi.sin() * d.dp[W] / (w * w);
-    1.0 / dkappa
+    let dkappa = 2.0 * phi.cos() * dm.dp[PHI] / w - 2.0 * phi.sin() * dm.dp[W] / (w * w);
+    let area = scalars(model, sol).area;
+    Moduli {
+        b: 1.0 / dkappa,
+        k2d: area / area_rate(model, sol, &dp),
+        y_eff: w / dt.dp[W],
+    }
+}
+
+/// `dA/dp` along the exact solution derivative `d`: the area functional (the Lobatto
+/// quadrature of `scalars`) is differentiated by a central difference along `(dZ/dp, 1)`,
+/// an explicit smooth function of its arguments (no re-solve); step `1e-6` relative to the
+/// size of `dZ/dp`, so its error is ~1e-10 relative.
+fn area_rate(model: &CellModel, sol: &Solution, d: &turgor_bvp::Sensitivity) -> f64 {
+    use turgor_bvp::BvpProblem;
+    let size = d.dy.iter().chain(&d.dp).fold(1.0f64, |m, v| m.max(v.abs()));
+    let h = 1e-6 / size;
+    let area_at = |sign: f64| {
+        let m = model.with_pressure(model.pressure + sign * h);
+        let mut s = sol.clone();
+        s.y.iter_mut()
+            .zip(&d.dy)
+            .for_each(|(y, dy)| *y += sign * h * dy);
+        s.p.iter_mut()
+            .zip(&d.dp)
+            .for_each(|(p, dp)| *p += sign * h * dp);
+        let n = s.n;
+        for i in 0..s.nodes() {
+            let (y, f) = (&s.y[i * n..(i + 1) * n], &mut s.f[i * n..(i + 1) * n]);
+            m.rhs(s.x[i], y, &s.p, f);
+        }
+        scalars(&m, &s).area
+    };
+    (area_at(1.0) - area_at(-1.0)) / (2.0 * h)
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -305,11 +376,11 @@ fn evaluate(
     // Scalars and (at μ = 0) the bending stiffness of one discrete solution.
     let measure = |sol: &Solution,
                    lin: Option<&mut Linearization>|
-     -> Result<(Scalars, Option<f64>), Error> {
-        let b = if model.moment == 0.0 {
+     -> Result<(Scalars, Option<Moduli>), Error> {
+        let m = if model.moment == 0.0 {
             Some(match lin {
-                Some(lin) => bending_stiffness(model, sol, lin),
-                None => bending_stiffness(
+                Some(lin) => moduli(model, sol, lin),
+                None => moduli(
                     model,
                     sol,
                     &mut Linearization::new(model, sol).map_err(fail)?,
@@ -318,10 +389,11 @@ fn evaluate(
         } else {
             None
         };
-        Ok((scalars(model, sol), b))
+        Ok((scalars(model, sol), m))
     };
     let a = model.lateral_length;
-    let difference = |(sc, bc): &(Scalars, Option<f64>), (sf, bf): &(Scalars, Option<f64>)| {
+    let difference = |(sc, mc): &(Scalars, Option<Moduli>),
+                      (sf, mf): &(Scalars, Option<Moduli>)| {
         let mut err = [
             rel(sc.w, sf.w),
             rel(sc.t, sf.t),
@@ -332,8 +404,11 @@ fn evaluate(
         ]
         .into_iter()
         .fold(0.0, f64::max);
-        if let (Some(c), Some(f)) = (bc, bf) {
-            err = err.max(rel(*c, *f));
+        if let (Some(c), Some(f)) = (mc, mf) {
+            err = err
+                .max(rel(c.b, f.b))
+                .max(rel(c.k2d, f.k2d))
+                .max(rel(c.y_eff, f.y_eff));
         }
         err
     };
@@ -359,13 +434,13 @@ fn evaluate(
         coarse_sol = fine;
         coarse_out = fine_out;
     };
-    let (sf, bf) = fine_out;
+    let (sf, mf) = fine_out;
 
     let lref = cell.mean_length();
     let yref = cell.mean_stretching_modulus();
     let ll = cell.lateral.length;
     let forces = model.forces(&fine.p);
-    let b_eff = bf.map(|b| b * yref * lref * lref);
+    let b_eff = mf.map(|m| m.b * yref * lref * lref);
     let b_eff_hat = if cell.is_symmetric() {
         b_eff.map(|b| b / cell.bending_modulus_scale())
     } else {
@@ -391,6 +466,10 @@ fn evaluate(
         kappa_eff_hat: sf.kappa * ll / lref,
         b_eff,
         b_eff_hat,
+        k2d: mf.map(|m| m.k2d * yref / lref),
+        k2d_hat: mf.map(|m| m.k2d),
+        y_eff: mf.map(|m| m.y_eff * yref),
+        y_eff_hat: mf.map(|m| m.y_eff),
         tension: [forces.t[0] * yref, forces.t[1] * yref],
         shear: [forces.n[0] * yref, forces.n[1] * yref],
         lateral_tension: model.lateral_tension(&fine.p) * yref,
@@ -415,6 +494,7 @@ fn suggestion(datum: Datum) -> String {
                             tolerance (--tol); at 𝒫 ≳ 1 strains are large and the model's Hooke's law is doubtful"
             .into(),
         Datum::Moment => "a smaller moment: the branch may fold (snap-through) at this moment".into(),
+        Datum::Tension => "a smaller applied tension".into(),
     }
 }
 
@@ -425,6 +505,7 @@ fn convergence_error<E>(e: ContinuationError<E>, datum: Datum) -> Result<Error, 
             what: match datum {
                 Datum::Pressure => "pressure 𝒫",
                 Datum::Moment => "moment μ/(Ȳ L̄)",
+                Datum::Tension => "tension τ/Ȳ",
             },
             reached: f.reached,
             target: f.attempted,
@@ -647,4 +728,95 @@ pub fn flaccid_response(cell: &Cell, opts: &SolveOptions) -> Result<FlaccidRespo
         w: w * lref,
         dw_dp: dw * lref * dp_hat,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+
+    fn rel(a: f64, b: f64) -> f64 {
+        (a / b - 1.0).abs()
+    }
+
+    #[test]
+    fn moduli_of_the_flaccid_flat_cell_are_closed_form() {
+        // Θ = π/2, p = 0: flat walls. dA/dp = L⁵/(360B) (two clamped–clamped beams under
+        // uniform load) + L_L L·L_L/(2Y) (surface walls stretched by T = pL_L/2) + L·L_L L/(2Y_L)
+        // (lateral walls stretched by p w/2); A = L L_L. Y_eff: two walls in parallel, 2Y.
+        for (a, b) in [(0.5, 1e-4), (1.0, 1e-3), (2.0, 1e-6)] {
+            let eq = solve(
+                &Cell::symmetric(a, b, FRAC_PI_2).unwrap(),
+                &Load::default(),
+                &SolveOptions::default(),
+            )
+            .unwrap();
+            let k = a / (1.0 / (360.0 * b) + a * (a + 1.0) / 2.0);
+            assert!(
+                rel(eq.k2d_hat.unwrap(), k) < 1e-8,
+                "{} vs {k}",
+                eq.k2d_hat.unwrap()
+            );
+            assert!(rel(eq.y_eff_hat.unwrap(), 2.0) < 1e-10);
+        }
+    }
+
+    #[test]
+    fn bulk_modulus_matches_a_finite_difference_of_solves() {
+        let cell = Cell::symmetric(0.5, 1e-4, FRAC_PI_4).unwrap();
+        let opts = SolveOptions::default();
+        let p = 0.05;
+        let h = 1e-5 * p;
+        let at = |p: f64| {
+            solve(
+                &cell,
+                &Load {
+                    pressure: p,
+                    moment: 0.0,
+                },
+                &opts,
+            )
+            .unwrap()
+        };
+        let eq = at(p);
+        let fd = eq.area / ((at(p + h).area - at(p - h).area) / (2.0 * h));
+        assert!(
+            rel(eq.k2d.unwrap(), fd) < 1e-6,
+            "{} vs {fd}",
+            eq.k2d.unwrap()
+        );
+    }
+
+    #[test]
+    fn stretching_modulus_matches_a_finite_difference_in_tension() {
+        // An asymmetric cell, so that the applied tension also rotates the lateral walls.
+        let mut cell = Cell::symmetric(0.5, 1e-4, 1.0).unwrap();
+        cell.bottom.youngs_modulus *= 1.5;
+        cell.bottom.clamp_angle = 0.6;
+        let eq = solve(
+            &cell,
+            &Load {
+                pressure: 0.02,
+                moment: 0.0,
+            },
+            &SolveOptions::default(),
+        )
+        .unwrap();
+        let h = 1e-6;
+        let w_at = |tau: f64| {
+            let m = CellModel {
+                tension: tau,
+                ..eq.model
+            };
+            turgor_bvp::solve_fixed_mesh(&m, eq.solution.clone(), &SolveOptions::default().solver())
+                .unwrap()
+                .p[W]
+        };
+        let fd = eq.solution.p[W] / ((w_at(h) - w_at(-h)) / (2.0 * h));
+        assert!(
+            rel(eq.y_eff_hat.unwrap(), fd) < 1e-6,
+            "{} vs {fd}",
+            eq.y_eff_hat.unwrap()
+        );
+    }
 }

@@ -130,6 +130,18 @@ class Equilibrium:
     def b_eff(self) -> float | None:
         """B_eff = (dκ_eff/dμ)⁻¹ at zero moment (N·m per unit depth)."""
     @property
+    def k2d_hat(self) -> float | None:
+        """K̂_2D = K_2D L̄/Ȳ (zero moment only)."""
+    @property
+    def k2d(self) -> float | None:
+        """Effective bulk modulus K_2D = A (dA/dp)⁻¹ (Pa), zero moment only."""
+    @property
+    def y_eff_hat(self) -> float | None:
+        """Ŷ_eff = Y_eff/Ȳ (zero moment only)."""
+    @property
+    def y_eff(self) -> float | None:
+        """Effective stretching modulus Y_eff = w (dw/dτ)⁻¹ (N/m), zero moment only."""
+    @property
     def tension(self) -> tuple[float, float]:
         """Horizontal forces (T₊, T₋) (N/m)."""
     @property
