@@ -77,8 +77,9 @@ pub struct CellModel {
     pub pressure: f64,
     /// `μ / (Ȳ L̄)`.
     pub moment: f64,
-    /// Applied in-plane tension per unit depth `τ / Ȳ`, shared equally by the two surface
-    /// walls (`T₊ + T₋ = p t cos φ + τ`); zero except when computing `Y_eff`.
+    /// Applied in-plane tension per unit depth `τ / Ȳ`, pulling on the lateral wall from the
+    /// neighbouring cell, uniformly along it (`T₊ + T₋ = p t cos φ + τ`, shared equally);
+    /// zero except when computing `Y_eff` (docs/moduli.md).
     pub tension: f64,
 }
 
@@ -161,13 +162,13 @@ impl CellModel {
         f
     }
 
-    /// Lateral-wall tension `T̃ = N₊ cos φ − T₊ sin φ = p w/(2 cos φ) − μ tan φ / t − (τ/2) sin φ`
-    /// (paper eq. 1; the last term only with an applied tension).
+    /// Lateral-wall tension `T̃ = p w/(2 cos φ) − μ tan φ / t` (paper eq. 1): the mean of the
+    /// axial forces `N₊ cos φ − T₊ sin φ` and `−N₋ cos φ + T₋ sin φ` at its two ends (equal
+    /// without an applied tension; with one, distributed along the wall, they differ by its
+    /// axial part `τ sin φ` and the mean is unchanged).
     pub fn lateral_tension(&self, params: &[f64]) -> f64 {
         let (w, phi, t) = (params[W], params[PHI], params[T]);
-        self.pressure * w / (2.0 * phi.cos())
-            - self.moment * phi.tan() / t
-            - 0.5 * self.tension * phi.sin()
+        self.pressure * w / (2.0 * phi.cos()) - self.moment * phi.tan() / t
     }
 }
 
@@ -334,8 +335,7 @@ impl BvpProblem for CellModel {
         let r = self.lateral_length / self.lateral_stretching;
         let (pr, mu) = (self.pressure, self.moment);
         dgdp[4 * k + W] = -r * pr / (2.0 * cp);
-        dgdp[4 * k + PHI] =
-            -r * (pr * w * sp / (2.0 * cp * cp) - mu / (t * cp * cp) - 0.5 * self.tension * cp);
+        dgdp[4 * k + PHI] = -r * (pr * w * sp / (2.0 * cp * cp) - mu / (t * cp * cp));
         dgdp[4 * k + T] = 1.0 - r * mu * sp / (cp * t * t);
     }
 }
@@ -388,7 +388,7 @@ impl DataDerivative for ModelDerivative {
         out[4] = match self.datum {
             Datum::Pressure => -r * w / (2.0 * phi.cos()),
             Datum::Moment => r * phi.tan() / t,
-            Datum::Tension => r * 0.5 * phi.sin(),
+            Datum::Tension => 0.0,
         };
     }
 }
@@ -502,9 +502,12 @@ mod tests {
         assert!((f.t[0] + f.t[1] - m.pressure * t * phi.cos() - m.tension).abs() < 1e-15);
         let mu = t / 2.0 * (m.pressure * w * phi.sin() + phi.cos() * (f.t[0] - f.t[1]));
         assert!((mu - m.moment).abs() < 1e-15);
-        // T̃ = N₊ cos φ − T₊ sin φ = −N₋ cos φ + T₋ sin φ.
+        // T̃ is the mean of N₊ cos φ − T₊ sin φ and −N₋ cos φ + T₋ sin φ, which differ by the
+        // axial part of the applied tension, τ sin φ.
         let tt = m.lateral_tension(&p);
-        assert!((f.n[0] * phi.cos() - f.t[0] * phi.sin() - tt).abs() < 1e-15);
-        assert!((-f.n[1] * phi.cos() + f.t[1] * phi.sin() - tt).abs() < 1e-15);
+        let top = f.n[0] * phi.cos() - f.t[0] * phi.sin();
+        let bottom = -f.n[1] * phi.cos() + f.t[1] * phi.sin();
+        assert!((0.5 * (top + bottom) - tt).abs() < 1e-15);
+        assert!((bottom - top - m.tension * phi.sin()).abs() < 1e-15);
     }
 }
