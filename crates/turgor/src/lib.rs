@@ -14,11 +14,14 @@
 //! The numerical machinery (collocation, Newton, continuation) is the separate crate
 //! [`turgor_bvp`], which knows nothing about cells.
 
+pub mod actuator;
 pub mod asymptotics;
 pub mod config;
+pub mod design;
 pub mod equilibrium;
 pub mod error;
 pub mod flaccid;
+pub mod leaf;
 pub mod membrane;
 pub mod model;
 pub mod paper;

@@ -251,6 +251,33 @@ impl Equilibrium {
         "nodes",
     ];
 
+    /// `dκ_eff/dp` at this state (1/(m·Pa)): an exact derivative of the reported discrete
+    /// solution (one extra factorization and solve).
+    pub fn kappa_pressure_derivative(&self) -> Result<f64, Error> {
+        let mut lin = Linearization::new(&self.model, &self.solution).map_err(|cause| {
+            Error::Convergence(ConvergenceError {
+                what: "pressure 𝒫",
+                reached: self.pressure_hat,
+                target: self.pressure_hat,
+                step: 0.0,
+                residual: self.solution.max_residual,
+                cause: cause.to_string(),
+                suggestion: "the state is singular (a fold?)".into(),
+            })
+        })?;
+        let d = lin.sensitivity(
+            &self.model,
+            &ModelDerivative {
+                model: self.model,
+                datum: Datum::Pressure,
+            },
+        );
+        let (w, phi) = (self.solution.p[W], self.solution.p[PHI]);
+        let dkappa = 2.0 * phi.cos() * d.dp[PHI] / w - 2.0 * phi.sin() * d.dp[W] / (w * w);
+        let lref = self.cell.mean_length();
+        Ok(dkappa / lref * lref / self.cell.mean_stretching_modulus())
+    }
+
     /// Limits of validity of this solution (large strain, crossing walls).
     pub fn warnings(&self) -> Vec<crate::validity::Warning> {
         crate::validity::warnings(self)
