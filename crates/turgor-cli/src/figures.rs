@@ -21,7 +21,7 @@ use turgor::{flaccid_response, solve, sweep_pressures, Cell, Equilibrium, Load, 
 const FONT: &str = "sans-serif";
 
 /// Register the embedded font once.
-fn register_font() {
+pub fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         // Only fails on an invalid font file, which the embedded one is not.
@@ -75,7 +75,7 @@ fn pow10_label(x: f64) -> String {
 }
 
 /// Render one figure to `stem.svg` and `stem.png`, each written atomically.
-fn render(
+pub fn render_png_svg(
     dir: &Path,
     stem: &str,
     size: (u32, u32),
@@ -887,7 +887,7 @@ pub fn draw_all(dir: &Path, data: &FigureData) -> Result<Vec<PathBuf>, CliError>
     // One drawing function serves both backends (closures cannot be generic, hence the macro).
     macro_rules! figure {
         ($stem:literal, $size:expr, $draw:ident, $data:expr) => {
-            render(dir, $stem, $size, &|a| $draw(a, $data), &|a| {
+            render_png_svg(dir, $stem, $size, &|a| $draw(a, $data), &|a| {
                 $draw(a, $data)
             })?
         };

@@ -3,6 +3,7 @@
 //! Exit codes: 0 success, 1 no convergence (or an output that could not be written),
 //! 2 bad input (including command-line usage errors).
 
+mod apps;
 mod figures;
 mod output;
 mod report;
@@ -43,6 +44,14 @@ enum Command {
     Figures(FiguresArgs),
     /// The figures plus one self-contained HTML page comparing turgor with the paper's numbers.
     Report(FiguresArgs),
+    /// Size limits of monolayer leaves (§IV.B, appendix B) for a species table; Figs. 7 and 9.
+    Leaf(apps::LeafArgs),
+    /// The plant cell of §IV.A: R_len and R_vol against the paper's and the FEM values.
+    PlantCell(SolverArgs),
+    /// The 3D-printed actuator of §V: κ_eff against Δp; fit the Young's modulus to data.
+    Actuator(apps::ActuatorArgs),
+    /// Design a gripper cell: curvature κ₀ when flaccid, flat at a pressure (search over R_Θ, R_L).
+    Design(apps::DesignArgs),
 }
 
 #[derive(Args, Debug)]
@@ -73,7 +82,7 @@ struct CellArgs {
 
 /// Solver settings.
 #[derive(Args, Debug)]
-struct SolverArgs {
+pub struct SolverArgs {
     /// RMS relative residual target of the collocation solution, in [1e-13, 1e-2]
     #[arg(long, default_value_t = SolveOptions::default().tol, allow_hyphen_values = true)]
     tol: f64,
@@ -83,7 +92,7 @@ struct SolverArgs {
 }
 
 impl SolverArgs {
-    fn options(&self) -> SolveOptions {
+    pub fn options(&self) -> SolveOptions {
         SolveOptions {
             tol: self.tol,
             max_nodes: self.max_nodes,
@@ -175,7 +184,7 @@ struct SweepArgs {
 
 /// A failed command, with its exit code.
 #[derive(Debug, Error)]
-enum CliError {
+pub enum CliError {
     #[error(transparent)]
     Input(#[from] InputError),
     #[error(transparent)]
@@ -516,6 +525,10 @@ fn main() -> ExitCode {
         Command::Sweep(a) => run_sweep(a),
         Command::Figures(a) => run_figures(a, false),
         Command::Report(a) => run_figures(a, true),
+        Command::Leaf(a) => apps::run_leaf(a),
+        Command::PlantCell(a) => apps::run_plant_cell(a),
+        Command::Actuator(a) => apps::run_actuator(a),
+        Command::Design(a) => apps::run_design(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

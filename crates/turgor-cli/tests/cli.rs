@@ -453,3 +453,74 @@ fn figures_reject_bad_moduli() {
         &["--moduli"],
     );
 }
+
+#[test]
+fn plant_cell_reports_the_paper_comparison() {
+    let out = turgor(&["plant-cell"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    let r_len: f64 = text
+        .lines()
+        .find(|l| l.starts_with("R_len"))
+        .unwrap()
+        .split_whitespace()
+        .nth(1)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((r_len - 0.83).abs() < 0.005, "{text}");
+}
+
+#[test]
+fn leaf_writes_a_table_and_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv_path = dir.path().join("leaf.csv");
+    let out = turgor(&[
+        "leaf",
+        "--out",
+        csv_path.to_str().unwrap(),
+        "--figures",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = std::fs::read_to_string(&csv_path).unwrap();
+    assert_eq!(text.lines().count(), 1 + 9 * 3);
+    assert!(text.starts_with("species,state,p_Pa,b_eff_Nm"));
+    for f in [
+        "leaf_fig7.png",
+        "leaf_fig7.svg",
+        "leaf_fig9.png",
+        "leaf_fig9.svg",
+    ] {
+        assert!(dir.path().join(f).exists(), "{f}");
+    }
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(&bad, "name,cell_width\nx,1\n").unwrap();
+    assert_input_error(&["leaf", bad.to_str().unwrap()], &["unit"]);
+    assert_input_error(&["leaf", "--density", "-1"], &["--density"]);
+}
+
+#[test]
+fn actuator_fit_recovers_the_synthetic_modulus() {
+    let data = examples().join("actuator-data.csv");
+    let out = turgor(&["actuator", "--fit", data.to_str().unwrap(), "--points", "3"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let line = text.lines().next().unwrap();
+    let e: f64 = line.split_whitespace().nth(3).unwrap().parse().unwrap();
+    let s: f64 = line.split_whitespace().nth(5).unwrap().parse().unwrap();
+    assert!((e - 0.8).abs() < 3.0 * s, "{line}");
+    assert_input_error(&["actuator", "--modulus", "-1 MPa"], &["--modulus"]);
+}
+
+#[test]
+fn design_meets_the_default_target() {
+    let out = turgor(&["design", "--grid", "5"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("target met (independent re-solve): yes"),
+        "{text}"
+    );
+    assert_input_error(&["design", "--kappa0", "0"], &["kappa0"]);
+}

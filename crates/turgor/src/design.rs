@@ -137,8 +137,7 @@ pub fn design(
     let norm = |f: [f64; 2]| f[0] * f[0] + f[1] * f[1];
     // Grid (log-spaced in both ratios) for a starting point.
     let n = grid.max(2);
-    let at =
-        |(lo, hi): (f64, f64), i: usize| (lo.ln() + (hi / lo).ln() * i as f64 / (n - 1) as f64);
+    let at = |(lo, hi): (f64, f64), i: usize| lo.ln() + (hi / lo).ln() * i as f64 / (n - 1) as f64;
     let mut best: Option<([f64; 2], [f64; 2])> = None;
     for i in 0..n {
         for j in 0..n {

@@ -1,0 +1,571 @@
+//! The application commands of paper §IV–V: `leaf`, `plant-cell`, `actuator`, `design`.
+//! The computations are the library's (`turgor::leaf`, `turgor::actuator`, `turgor::design`);
+//! this module parses arguments, prints tables and draws the plots.
+
+use crate::figures::{register_font, render_png_svg};
+use crate::{CliError, SolverArgs};
+use clap::Args;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::io::Write;
+use std::path::PathBuf;
+use turgor::actuator::{curvature_curve, fit_modulus, parse_curvature_data};
+use turgor::design::{design, DesignSpace, DesignTarget};
+use turgor::leaf::{parse_species, LeafAssumptions, SizeLimits, Species, ILLUSTRATIVE_SPECIES};
+use turgor::units::{parse_angle, parse_quantity, Kind};
+use turgor::{paper, solve, InputError, Load};
+
+/// Drawing errors as text.
+fn t<T, E: std::fmt::Display>(r: Result<T, E>) -> Result<T, String> {
+    r.map_err(|e| e.to_string())
+}
+
+fn pressure(name: &str, text: &str) -> Result<f64, InputError> {
+    let v = parse_quantity(name, text, Kind::Pressure)?;
+    turgor::error::require_non_negative(name, v)
+}
+
+#[derive(Args, Debug)]
+pub struct LeafArgs {
+    /// Species table (CSV; see examples/moss-species.csv) [default: the shipped illustrative table]
+    species: Option<PathBuf>,
+    /// Young's modulus of the cell walls
+    #[arg(long, default_value = "100 MPa", allow_hyphen_values = true)]
+    modulus: String,
+    /// Tissue density (kg/m³)
+    #[arg(long, default_value_t = 1000.0, allow_hyphen_values = true)]
+    density: f64,
+    /// Clamping angle Θ
+    #[arg(long, default_value = "pi/4", allow_hyphen_values = true)]
+    theta: String,
+    /// Lowest turgor pressure
+    #[arg(long, default_value = "0.8 MPa", allow_hyphen_values = true)]
+    p_min: String,
+    /// Highest turgor pressure
+    #[arg(long, default_value = "2.1 MPa", allow_hyphen_values = true)]
+    p_max: String,
+    /// Write the table as CSV to this file
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Draw Figs. 7 and 9 (leaf_fig7, leaf_fig9 as SVG and PNG) into this directory
+    #[arg(long)]
+    figures: Option<PathBuf>,
+    #[command(flatten)]
+    solver: SolverArgs,
+}
+
+const LEAF_COLUMNS: [&str; 13] = [
+    "species",
+    "state",
+    "p_Pa",
+    "b_eff_Nm",
+    "y_eff_N_per_m",
+    "l_bg_m",
+    "l_bend_m",
+    "l_stretch_m",
+    "half_width_m",
+    "deflection_width",
+    "strain_width",
+    "deflection_length",
+    "strain_length",
+];
+
+fn leaf_row(s: &Species, state: &str, l: &SizeLimits) -> Vec<String> {
+    let opt = |v: Option<f64>| v.map(|x| format!("{x:e}")).unwrap_or_default();
+    vec![
+        s.name.clone(),
+        state.to_string(),
+        format!("{:e}", l.pressure),
+        format!("{:e}", l.b_eff),
+        format!("{:e}", l.y_eff),
+        format!("{:e}", l.l_bg),
+        format!("{:e}", l.l_bend),
+        format!("{:e}", l.l_stretch),
+        format!("{:e}", s.leaf_width / 2.0),
+        format!("{:e}", l.deflection_width),
+        format!("{:e}", l.strain_width),
+        opt(l.deflection_length),
+        opt(l.strain_length),
+    ]
+}
+
+pub fn run_leaf(args: LeafArgs) -> Result<(), CliError> {
+    let opts = args.solver.options();
+    opts.validate()?;
+    let text = match &args.species {
+        Some(p) => std::fs::read_to_string(p).map_err(|e| {
+            InputError::Config(format!("cannot read species table {}: {e}", p.display()))
+        })?,
+        None => ILLUSTRATIVE_SPECIES.to_string(),
+    };
+    let species = parse_species(&text)?;
+    let e = parse_quantity("--modulus", &args.modulus, Kind::Pressure)?;
+    turgor::error::require_positive("--modulus", e)?;
+    turgor::error::require_positive("--density", args.density)?;
+    let theta = parse_angle("--theta", &args.theta)?;
+    let (p_lo, p_hi) = (
+        pressure("--p-min", &args.p_min)?,
+        pressure("--p-max", &args.p_max)?,
+    );
+    if p_hi < p_lo {
+        return Err(InputError::range("--p-max", p_hi, format!("≥ --p-min = {p_lo}")).into());
+    }
+    let a = LeafAssumptions {
+        youngs_modulus: e,
+        density: args.density,
+        clamp_angle: theta,
+    };
+    let mut table = Vec::new();
+    for s in &species {
+        let limits = s.size_limits(&a, &[0.0, p_lo, p_hi], &opts)?;
+        table.push((s.clone(), limits));
+    }
+    println!(
+        "{:<34} {:>9} {:>11} {:>10} {:>10} {:>10} {:>10} {:>10}",
+        "species",
+        "p (MPa)",
+        "B_eff (N·m)",
+        "l_bg (mm)",
+        "D(w/2)",
+        "l_bend(mm)",
+        "E(w/2)",
+        "l_str (m)"
+    );
+    for (s, ls) in &table {
+        for l in ls {
+            println!(
+                "{:<34} {:>9.3} {:>11.3e} {:>10.3} {:>10.2e} {:>10.3} {:>10.2e} {:>10.3e}",
+                s.name,
+                l.pressure / 1e6,
+                l.b_eff,
+                l.l_bg * 1e3,
+                l.deflection_width,
+                l.l_bend * 1e3,
+                l.strain_width,
+                l.l_stretch
+            );
+        }
+    }
+    if let Some(path) = &args.out {
+        crate::output::write_atomically(path, |w| {
+            let mut wr = csv::Writer::from_writer(w);
+            wr.write_record(LEAF_COLUMNS)?;
+            for (s, ls) in &table {
+                for (l, state) in ls.iter().zip(["flaccid", "turgid_min", "turgid_max"]) {
+                    wr.write_record(leaf_row(s, state, l))?;
+                }
+            }
+            wr.flush()
+        })?;
+    }
+    if let Some(dir) = &args.figures {
+        register_font();
+        std::fs::create_dir_all(dir)
+            .map_err(|e| CliError::Output(format!("cannot create {}: {e}", dir.display())))?;
+        for (stem, bend) in [("leaf_fig7", false), ("leaf_fig9", true)] {
+            let files = render_png_svg(
+                dir,
+                stem,
+                (1200, 520),
+                &|a| draw_leaf(a, &table, bend),
+                &|a| draw_leaf(a, &table, bend),
+            )?;
+            for f in files {
+                eprintln!("wrote {}", f.display());
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Figs. 7 and 9: ℓ_width/2 against ℓ_bg (or ℓ_bend), flaccid and turgid, with the 𝒟 (or ℰ)
+/// threshold lines; the region above the larger threshold is shaded.
+fn draw_leaf<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    table: &[(Species, Vec<SizeLimits>)],
+    bend: bool,
+) -> Result<(), String> {
+    let length = |l: &SizeLimits| if bend { l.l_bend } else { l.l_bg };
+    let xs: Vec<f64> = table
+        .iter()
+        .flat_map(|(_, ls)| ls.iter().map(length))
+        .collect();
+    let ys: Vec<f64> = table.iter().map(|(s, _)| s.leaf_width / 2.0).collect();
+    let lo = xs.iter().chain(&ys).copied().fold(f64::INFINITY, f64::min) / 3.0;
+    let hi = xs.iter().chain(&ys).copied().fold(0.0, f64::max) * 3.0;
+    let panels = root.split_evenly((1, 2));
+    let colours = [
+        RED,
+        BLUE,
+        GREEN,
+        MAGENTA,
+        CYAN,
+        RGBColor(0xe6, 0x9f, 0x00),
+        RGBColor(0x80, 0x40, 0x00),
+        BLACK,
+        RGBColor(0x80, 0x80, 0x80),
+    ];
+    for (k, panel) in panels.iter().enumerate() {
+        let title = match (bend, k) {
+            (false, 0) => "Fig. 7(a): flaccid (p = 0)",
+            (false, _) => "Fig. 7(b): turgid (bars: p range)",
+            (true, 0) => "Fig. 9(a): flaccid (p = 0)",
+            (true, _) => "Fig. 9(b): turgid (bars: p range)",
+        };
+        let mut chart = t(ChartBuilder::on(panel)
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .caption(title, ("sans-serif", 17))
+            .build_cartesian_2d((lo..hi).log_scale(), (lo..hi).log_scale()))?;
+        t(chart
+            .configure_mesh()
+            .x_desc(if bend {
+                "ℓbend = [Beff/(ρ g ℓthick²)]^½ (m)"
+            } else {
+                "ℓbg = [Beff/(ρ g ℓthick)]^⅓ (m)"
+            })
+            .y_desc("ℓwidth / 2 (m)")
+            .x_label_formatter(&|x| format!("{x:.0e}"))
+            .y_label_formatter(&|y| format!("{y:.0e}"))
+            .label_style(("sans-serif", 12))
+            .axis_desc_style(("sans-serif", 14))
+            .draw())?;
+        // Threshold lines ℓ = 2 𝒟^{1/3} ℓ_bg (𝒟 = 1e-2, 1e-3) or ℓ = 2 ℰ^{1/2} ℓ_bend (ℰ = 1e-3, 1e-4).
+        let (levels, exponent, name) = if bend {
+            ([1e-3, 1e-4], 0.5, "ℰ")
+        } else {
+            ([1e-2, 1e-3], 1.0 / 3.0, "𝒟")
+        };
+        let top = 2.0 * f64::powf(levels[0], exponent);
+        t(chart.draw_series(std::iter::once(Polygon::new(
+            // The line y = top·x meets the right edge below the top (top < 1); plotters clamps
+            // vertices to the axes, so the polygon is closed inside the box.
+            vec![(lo, lo * top), (hi, hi * top), (hi, hi), (lo, hi)],
+            RGBColor(0xd0, 0xd0, 0xd0).mix(0.6).filled(),
+        ))))?;
+        for (i, level) in levels.iter().enumerate() {
+            let c = 2.0 * level.powf(exponent);
+            let line = vec![(lo, lo * c), (hi, hi * c)];
+            let style = BLACK.stroke_width(1);
+            if i == 0 {
+                t(chart.draw_series(DashedLineSeries::new(line, 8, 4, style)))?;
+            } else {
+                t(chart.draw_series(DashedLineSeries::new(line, 2, 3, style)))?;
+            }
+            let label = format!("{} = {level:.0e}", if name == "𝒟" { "D" } else { "E" });
+            let x = hi / 8.0_f64.powi(i as i32 + 1);
+            t(chart.draw_series(std::iter::once(Text::new(
+                label,
+                (x, x * c * 1.25),
+                ("sans-serif", 12),
+            ))))?;
+        }
+        for (i, (s, ls)) in table.iter().enumerate() {
+            let colour = colours[i % colours.len()];
+            let y = s.leaf_width / 2.0;
+            if k == 0 {
+                t(chart.draw_series(std::iter::once(Circle::new(
+                    (length(&ls[0]), y),
+                    5,
+                    colour.filled(),
+                ))))?
+                .label(s.name.clone())
+                .legend(move |(x, y)| Circle::new((x + 6, y), 4, colour.filled()));
+            } else {
+                let (a, b) = (length(&ls[1]), length(&ls[2]));
+                t(chart.draw_series(std::iter::once(PathElement::new(
+                    vec![(a, y), (b, y)],
+                    colour.stroke_width(2),
+                ))))?;
+                t(chart.draw_series(std::iter::once(Circle::new(
+                    ((a * b).sqrt(), y),
+                    5,
+                    colour.filled(),
+                ))))?;
+            }
+        }
+        if k == 0 {
+            t(chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperLeft)
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 11))
+                .draw())?;
+        }
+    }
+    Ok(())
+}
+
+pub fn run_plant_cell(args: SolverArgs) -> Result<(), CliError> {
+    let opts = args.options();
+    let eq = solve(
+        &paper::plant_cell(),
+        &Load {
+            pressure: paper::PLANT_CELL_PRESSURE,
+            moment: 0.0,
+        },
+        &opts,
+    )?;
+    println!("Plant cell of paper §IV.A (Hofhuis et al.): h = 0.2 µm, L = 50 µm, 𝒜 = 0.4, E = 9000 MPa, Θ = π/2, p = 0.65 MPa");
+    println!(
+        "{:<8} {:>10} {:>8} {:>8} {:>12}",
+        "", "turgor", "paper", "FEM", "experiment"
+    );
+    println!(
+        "{:<8} {:>10.4} {:>8} {:>8} {:>12}",
+        "R_len", eq.w_hat, "0.83", "0.91", "0.88"
+    );
+    println!(
+        "{:<8} {:>10.4} {:>8} {:>8} {:>12}",
+        "R_vol", eq.area_hat, "1.53", "1.53", "1.53"
+    );
+    println!(
+        "(error estimate {:.1e}; R_len = ŵ₀ = w/L, R_vol = Â₀ = A/(L_L L))",
+        eq.error_estimate
+    );
+    Ok(())
+}
+
+#[derive(Args, Debug)]
+pub struct ActuatorArgs {
+    /// Young's modulus of the elastomer
+    #[arg(long, default_value = "1 MPa", allow_hyphen_values = true)]
+    modulus: String,
+    /// Largest pressure
+    #[arg(long, default_value = "10 kPa", allow_hyphen_values = true)]
+    pressure_max: String,
+    /// Number of pressures from 0
+    #[arg(long, default_value_t = 21)]
+    points: usize,
+    /// Fit the modulus to measured points (CSV: pressure_<unit>,kappa_1/m), starting from --modulus
+    #[arg(long, value_name = "DATA.csv")]
+    fit: Option<PathBuf>,
+    /// Draw the curve (and the data) into this directory (actuator_fit.svg/png)
+    #[arg(long)]
+    figures: Option<PathBuf>,
+    #[command(flatten)]
+    solver: SolverArgs,
+}
+
+pub fn run_actuator(args: ActuatorArgs) -> Result<(), CliError> {
+    let opts = args.solver.options();
+    opts.validate()?;
+    let mut e = parse_quantity("--modulus", &args.modulus, Kind::Pressure)?;
+    turgor::error::require_positive("--modulus", e)?;
+    let pmax = pressure("--pressure-max", &args.pressure_max)?;
+    turgor::error::require_positive("--pressure-max", pmax)?;
+    if !(2..=10_000).contains(&args.points) {
+        return Err(InputError::range("--points", args.points as f64, "in [2, 10000]").into());
+    }
+    let cell = paper::actuator_cell(e);
+    let mut data = None;
+    if let Some(path) = &args.fit {
+        let text = std::fs::read_to_string(path).map_err(|err| {
+            InputError::Config(format!("cannot read data {}: {err}", path.display()))
+        })?;
+        let d = parse_curvature_data(&text)?;
+        let fit = fit_modulus(&cell, &d, e, &opts)?;
+        println!(
+            "fitted E = {:.4} ± {:.4} MPa (1σ), rms residual {:.3} 1/m, {} points, {} Gauss–Newton iterations",
+            fit.youngs_modulus / 1e6,
+            fit.standard_error / 1e6,
+            fit.rms_residual,
+            d.len(),
+            fit.iterations
+        );
+        e = fit.youngs_modulus;
+        data = Some(d);
+    }
+    let pressures: Vec<f64> = (0..args.points)
+        .map(|i| pmax * i as f64 / (args.points - 1) as f64)
+        .collect();
+    let curve = curvature_curve(&cell, e, &pressures, &opts)?;
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    let _ = writeln!(
+        out,
+        "dp_kPa,kappa_eff_1/m,dkappa_dp_1/(m·kPa)   # E = {:.4} MPa",
+        e / 1e6
+    );
+    for (p, k, dk) in &curve {
+        let _ = writeln!(out, "{:.4},{:.6},{:.6e}", p / 1e3, k, dk * 1e3);
+    }
+    if let Some(dir) = &args.figures {
+        register_font();
+        std::fs::create_dir_all(dir)
+            .map_err(|err| CliError::Output(format!("cannot create {}: {err}", dir.display())))?;
+        let d = data.unwrap_or_default();
+        let files = render_png_svg(
+            dir,
+            "actuator_fit",
+            (800, 520),
+            &|a| draw_fit(a, &curve, &d, e),
+            &|a| draw_fit(a, &curve, &d, e),
+        )?;
+        for f in files {
+            eprintln!("wrote {}", f.display());
+        }
+    }
+    Ok(())
+}
+
+fn draw_fit<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    curve: &[(f64, f64, f64)],
+    data: &[(f64, f64)],
+    e: f64,
+) -> Result<(), String> {
+    let pmax = curve
+        .iter()
+        .chain(
+            data.iter()
+                .map(|d| (d.0, d.1, 0.0))
+                .collect::<Vec<_>>()
+                .iter(),
+        )
+        .map(|c| c.0)
+        .fold(0.0, f64::max)
+        / 1e3;
+    let kmax = curve
+        .iter()
+        .map(|c| c.1.abs())
+        .chain(data.iter().map(|d| d.1.abs()))
+        .fold(0.0, f64::max)
+        * 1.1;
+    let mut chart = t(ChartBuilder::on(root)
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .caption(
+            format!("actuator: model with E = {:.3} MPa against data", e / 1e6),
+            ("sans-serif", 16),
+        )
+        .build_cartesian_2d(0f64..pmax.max(1e-9), 0f64..kmax.max(1e-9)))?;
+    t(chart
+        .configure_mesh()
+        .x_desc("Δp (kPa)")
+        .y_desc("|κeff| (1/m)")
+        .label_style(("sans-serif", 12))
+        .draw())?;
+    t(chart.draw_series(LineSeries::new(
+        curve.iter().map(|c| (c.0 / 1e3, c.1.abs())),
+        BLUE.stroke_width(2),
+    )))?
+    .label("model")
+    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], BLUE.stroke_width(2)));
+    if !data.is_empty() {
+        t(chart.draw_series(
+            data.iter()
+                .map(|d| Circle::new((d.0 / 1e3, d.1.abs()), 4, RED.filled())),
+        ))?
+        .label("data")
+        .legend(|(x, y)| Circle::new((x + 8, y), 4, RED.filled()));
+    }
+    t(chart
+        .configure_series_labels()
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.85))
+        .label_font(("sans-serif", 12))
+        .draw())?;
+    Ok(())
+}
+
+#[derive(Args, Debug)]
+pub struct DesignArgs {
+    /// Target flaccid curvature κ₀ (1/m; positive curves downwards)
+    #[arg(long, default_value_t = 15.0, allow_hyphen_values = true)]
+    kappa0: f64,
+    /// Relative tolerance on κ₀
+    #[arg(long, default_value_t = 0.02)]
+    kappa0_tolerance: f64,
+    /// Pressure at which the cell must be flat
+    #[arg(long, default_value = "10 kPa", allow_hyphen_values = true)]
+    pressure: String,
+    /// Flatness: |κ_eff| below this at --pressure (1/m)
+    #[arg(long, default_value_t = 0.2)]
+    flat: f64,
+    /// Mean clamping angle (Θ₊ + Θ₋)/2
+    #[arg(long, default_value = "pi/4", allow_hyphen_values = true)]
+    theta_avg: String,
+    /// Young's modulus of the walls (the geometry is the §V actuator's)
+    #[arg(long, default_value = "1 MPa", allow_hyphen_values = true)]
+    modulus: String,
+    /// Grid points per design variable for the starting point
+    #[arg(long, default_value_t = 7)]
+    grid: usize,
+    #[command(flatten)]
+    solver: SolverArgs,
+}
+
+pub fn run_design(args: DesignArgs) -> Result<(), CliError> {
+    let opts = args.solver.options();
+    opts.validate()?;
+    let e = parse_quantity("--modulus", &args.modulus, Kind::Pressure)?;
+    turgor::error::require_positive("--modulus", e)?;
+    let theta_avg = parse_angle("--theta-avg", &args.theta_avg)?;
+    let p1 = pressure("--pressure", &args.pressure)?;
+    let mut base = paper::actuator_cell(e);
+    base.top.clamp_angle = theta_avg;
+    base.bottom.clamp_angle = theta_avg;
+    let space = DesignSpace {
+        base,
+        theta_avg,
+        r_theta: (0.05, 1.0 / 0.05),
+        r_length: (0.7, 1.0 / 0.7),
+    };
+    let target = DesignTarget {
+        flaccid_curvature: args.kappa0,
+        flaccid_tolerance: args.kappa0_tolerance,
+        flat_pressure: p1,
+        flat_tolerance: args.flat,
+    };
+    let d = design(&target, &space, args.grid, &opts)?;
+    let c = &d.cell;
+    println!(
+        "design (§V geometry: L_L = 10 mm, L̄ = 20 mm, h = 1 mm, E = {:.3} MPa):",
+        e / 1e6
+    );
+    println!(
+        "  R_Θ = {:.5}  (Θ₊ = {:.5} rad, Θ₋ = {:.5} rad)",
+        d.r_theta, c.top.clamp_angle, c.bottom.clamp_angle
+    );
+    println!(
+        "  R_L = {:.5}  (L₊ = {:.4} mm, L₋ = {:.4} mm)",
+        d.r_length,
+        c.top.length * 1e3,
+        c.bottom.length * 1e3
+    );
+    println!(
+        "  κ_eff(0) = {:.4} 1/m (target {}), κ_eff({:.3} kPa) = {:.4} 1/m (target |κ| < {})",
+        d.kappa_flaccid,
+        args.kappa0,
+        p1 / 1e3,
+        d.kappa_at_pressure,
+        args.flat
+    );
+    println!(
+        "  target met (independent re-solve): {}  [{} evaluations in the search]",
+        if d.meets_target { "yes" } else { "NO" },
+        d.evaluations
+    );
+    let pressures: Vec<f64> = (0..=15).map(|i| 1.5 * p1 * i as f64 / 15.0).collect();
+    let curve = curvature_curve(c, e, &pressures, &opts)?;
+    println!("dp_kPa,kappa_eff_1/m");
+    for (p, k, _) in curve {
+        println!("{:.4},{:.6}", p / 1e3, k);
+    }
+    if !d.meets_target {
+        return Err(CliError::Convergence(turgor::ConvergenceError {
+            what: "design objective",
+            reached: d.kappa_at_pressure,
+            target: 0.0,
+            step: 0.0,
+            residual: f64::NAN,
+            cause: "no design in the search box meets both targets".into(),
+            suggestion: "a smaller κ₀, a larger --flat tolerance, a higher --pressure or another --theta-avg".into(),
+        }));
+    }
+    Ok(())
+}
