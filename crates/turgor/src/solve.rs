@@ -4,7 +4,7 @@
 use crate::equilibrium::{scalars, shape, Scalars, Shape};
 use crate::error::{ConvergenceError, Error, InputError};
 use crate::flaccid::{flaccid_guess, flaccid_state};
-use crate::model::{CellModel, Datum, ModelDerivative, PHI, W};
+use crate::model::{CellModel, Datum, ModelDerivative, PHI, T, W};
 use crate::walls::{Cell, Load};
 use turgor_bvp::{
     continuation, solve_fixed_mesh, ContinuationError, ContinuationOptions, Family, Linearization,
@@ -348,31 +348,86 @@ fn moduli(model: &CellModel, sol: &Solution, lin: &mut Linearization) -> Moduli 
     }
 }
 
-/// `dA/dp` along the exact solution derivative `d`: the area functional (the Lobatto
-/// quadrature of `scalars`) is differentiated by a central difference along `(dZ/dp, 1)`,
-/// an explicit smooth function of its arguments (no re-solve); step `1e-6` relative to the
-/// size of `dZ/dp`, so its error is ~1e-10 relative.
+/// `dA/dp` along the exact solution derivative `d = dZ/dp`: the area functional (the Lobatto
+/// quadrature of [`scalars`]: `A = 2[w t cos φ/2 + Σ h/6 (g_i + 4 g_m + g_{i+1})]`,
+/// `g = X₋ z₋' − X₊ z₊'`) differentiated exactly by the chain rule, including the midpoint
+/// stages `y_m = (y_i + y_{i+1})/2 − h/8 (f_{i+1} − f_i)` and `f = f(s, y, p; 𝒫)`.
 fn area_rate(model: &CellModel, sol: &Solution, d: &turgor_bvp::Sensitivity) -> f64 {
-    use turgor_bvp::BvpProblem;
-    let size = d.dy.iter().chain(&d.dp).fold(1.0f64, |m, v| m.max(v.abs()));
-    let h = 1e-6 / size;
-    let area_at = |sign: f64| {
-        let m = model.with_pressure(model.pressure + sign * h);
-        let mut s = sol.clone();
-        s.y.iter_mut()
-            .zip(&d.dy)
-            .for_each(|(y, dy)| *y += sign * h * dy);
-        s.p.iter_mut()
-            .zip(&d.dp)
-            .for_each(|(p, dp)| *p += sign * h * dp);
-        let n = s.n;
-        for i in 0..s.nodes() {
-            let (y, f) = (&s.y[i * n..(i + 1) * n], &mut s.f[i * n..(i + 1) * n]);
-            m.rhs(s.x[i], y, &s.p, f);
-        }
-        scalars(&m, &s).area
+    use turgor_bvp::{BvpProblem, DataDerivative};
+    let n = sol.n;
+    let k = sol.p.len();
+    let (w, phi, t) = (sol.p[W], sol.p[PHI], sol.p[T]);
+    let (dw, dphi, dt) = (d.dp[W], d.dp[PHI], d.dp[T]);
+    let (sp, cp) = phi.sin_cos();
+    let corner = [-w / 2.0 - t / 2.0 * sp, -w / 2.0 + t / 2.0 * sp];
+    let dcorner = [
+        -dw / 2.0 - dt / 2.0 * sp - t / 2.0 * cp * dphi,
+        -dw / 2.0 + dt / 2.0 * sp + t / 2.0 * cp * dphi,
+    ];
+    let deriv = ModelDerivative {
+        model: *model,
+        datum: Datum::Pressure,
     };
-    (area_at(1.0) - area_at(-1.0)) / (2.0 * h)
+    let mut jy = vec![0.0; n * n];
+    let mut jp = vec![0.0; n * k];
+    let mut fq = vec![0.0; n];
+    // df = J dy + Fp dp + ∂f/∂𝒫 at (s, y).
+    let mut tangent = |s: f64, y: &[f64], dy: &[f64], out: &mut [f64]| {
+        jy.fill(0.0);
+        jp.fill(0.0);
+        fq.fill(0.0);
+        model.rhs_jacobian(s, y, &sol.p, &mut jy, &mut jp);
+        deriv.rhs_dq(s, y, &sol.p, &mut fq);
+        for r in 0..n {
+            let mut v = fq[r];
+            for c in 0..n {
+                v += jy[r * n + c] * dy[c];
+            }
+            for c in 0..k {
+                v += jp[r * k + c] * d.dp[c];
+            }
+            out[r] = v;
+        }
+    };
+    let dg = |y: &[f64], f: &[f64], dy: &[f64], df: &[f64]| {
+        (dcorner[1] + dy[4]) * f[5] + (corner[1] + y[4]) * df[5]
+            - (dcorner[0] + dy[0]) * f[1]
+            - (corner[0] + y[0]) * df[1]
+    };
+    let nodes = sol.nodes();
+    let mut df_nodes = vec![0.0; nodes * n];
+    for i in 0..nodes {
+        let (y, dy) = (sol.node(i), &d.dy[i * n..(i + 1) * n]);
+        tangent(sol.x[i], y, dy, &mut df_nodes[i * n..(i + 1) * n]);
+    }
+    let (mut ym, mut fm, mut dym, mut dfm) =
+        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut integral = 0.0;
+    for i in 0..nodes - 1 {
+        let h = sol.x[i + 1] - sol.x[i];
+        for c in 0..n {
+            let (a, b) = (i * n + c, (i + 1) * n + c);
+            ym[c] = 0.5 * (sol.y[a] + sol.y[b]) - 0.125 * h * (sol.f[b] - sol.f[a]);
+            dym[c] = 0.5 * (d.dy[a] + d.dy[b]) - 0.125 * h * (df_nodes[b] - df_nodes[a]);
+        }
+        let sm = sol.x[i] + 0.5 * h;
+        model.rhs(sm, &ym, &sol.p, &mut fm);
+        tangent(sm, &ym, &dym, &mut dfm);
+        let gi = dg(
+            sol.node(i),
+            &sol.f[i * n..(i + 1) * n],
+            &d.dy[i * n..(i + 1) * n],
+            &df_nodes[i * n..(i + 1) * n],
+        );
+        let gj = dg(
+            sol.node(i + 1),
+            &sol.f[(i + 1) * n..(i + 2) * n],
+            &d.dy[(i + 1) * n..(i + 2) * n],
+            &df_nodes[(i + 1) * n..(i + 2) * n],
+        );
+        integral += h / 6.0 * (gi + 4.0 * dg(&ym, &fm, &dym, &dfm) + gj);
+    }
+    2.0 * ((dw * t * cp + w * dt * cp - w * t * sp * dphi) / 2.0 + integral)
 }
 
 fn rel(a: f64, b: f64) -> f64 {

@@ -471,6 +471,8 @@ fn error_estimate_bounds_the_actual_error() {
                     rel(x.t_hat, y.t_hat),
                     rel(x.area_hat, y.area_hat),
                     rel(x.b_eff_hat.unwrap(), y.b_eff_hat.unwrap()),
+                    rel(x.k2d_hat.unwrap(), y.k2d_hat.unwrap()),
+                    rel(x.y_eff_hat.unwrap(), y.y_eff_hat.unwrap()),
                 ]
                 .into_iter()
                 .fold(0.0, f64::max);
