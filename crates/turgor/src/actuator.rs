@@ -132,15 +132,8 @@ pub fn fit_modulus(
 /// Parse `(Δp, κ_eff)` data: CSV with a header naming the columns with units, `pressure_Pa`
 /// or `pressure_kPa`, and `kappa_1/m` (or `kappa_per_m`); `#` comments allowed.
 pub fn parse_curvature_data(text: &str) -> Result<Vec<(f64, f64)>, InputError> {
-    let lines: Vec<(usize, &str)> = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
-        .collect();
-    let (_, header) = lines
-        .first()
-        .ok_or_else(|| InputError::Config("data file is empty".into()))?;
-    let cols: Vec<&str> = header.split(',').map(str::trim).collect();
+    let table = crate::table::parse_table(text, "data")?;
+    let cols = &table.columns;
     let p_col = cols
         .iter()
         .position(|c| c.starts_with("pressure_"))
@@ -152,32 +145,20 @@ pub fn parse_curvature_data(text: &str) -> Result<Vec<(f64, f64)>, InputError> {
     let unit = cols[p_col].trim_start_matches("pressure_").to_string();
     let k_col = cols
         .iter()
-        .position(|c| *c == "kappa_1/m" || *c == "kappa_per_m")
+        .position(|c| c == "kappa_1/m" || c == "kappa_per_m")
         .ok_or_else(|| InputError::Config("data needs a curvature column kappa_1/m".into()))?;
     let mut out = Vec::new();
-    for (line_no, line) in &lines[1..] {
-        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-        if cells.len() != cols.len() {
-            return Err(InputError::Config(format!(
-                "data line {}: {} fields, expected {}",
-                line_no + 1,
-                cells.len(),
-                cols.len()
-            )));
-        }
-        let p = parse_quantity_with_unit(
-            &format!("pressure (line {})", line_no + 1),
-            cells[p_col],
-            &unit,
-        )?;
+    for (line_no, cells) in &table.rows {
+        let p =
+            parse_quantity_with_unit(&format!("pressure (line {line_no})"), &cells[p_col], &unit)?;
         let k: f64 = cells[k_col].parse().map_err(|_| InputError::Parse {
-            parameter: format!("kappa (line {})", line_no + 1),
-            value: cells[k_col].into(),
+            parameter: format!("kappa (line {line_no})"),
+            value: cells[k_col].clone(),
             reason: "not a number".into(),
         })?;
         out.push((
             p,
-            crate::error::require_finite(&format!("kappa (line {})", line_no + 1), k)?,
+            crate::error::require_finite(&format!("kappa (line {line_no})"), k)?,
         ));
     }
     Ok(out)

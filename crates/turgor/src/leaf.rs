@@ -151,15 +151,8 @@ impl Species {
 /// `leaf_length`, each with its unit as a suffix (`cell_width_um`, `leaf_width_mm`; units
 /// m, cm, mm, um, nm). Lines starting with `#` are comments.
 pub fn parse_species(text: &str) -> Result<Vec<Species>, InputError> {
-    let lines: Vec<(usize, &str)> = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
-        .collect();
-    let (_, header) = lines
-        .first()
-        .ok_or_else(|| InputError::Config("species table is empty".into()))?;
-    let cols: Vec<String> = header.split(',').map(|c| c.trim().to_string()).collect();
+    let table = crate::table::parse_table(text, "species table")?;
+    let cols = &table.columns;
     let required = [
         "cell_width",
         "cell_height",
@@ -203,23 +196,14 @@ pub fn parse_species(text: &str) -> Result<Vec<Species>, InputError> {
         )));
     }
     let mut out = Vec::new();
-    for (line_no, line) in &lines[1..] {
-        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-        if cells.len() != cols.len() {
-            return Err(InputError::Config(format!(
-                "species table line {}: {} fields, expected {}",
-                line_no + 1,
-                cells.len(),
-                cols.len()
-            )));
-        }
+    for (line_no, cells) in &table.rows {
         let get = |(i, unit): &(usize, String), what: &str| -> Result<f64, InputError> {
             let v = parse_quantity(
-                &format!("{what} (line {})", line_no + 1),
+                &format!("{what} (line {line_no})"),
                 &format!("{} {unit}", cells[*i]),
                 Kind::Length,
             )?;
-            require_positive(&format!("{what} (line {})", line_no + 1), v)
+            require_positive(&format!("{what} (line {line_no})"), v)
         };
         out.push(Species {
             name: cells[name_col].to_string(),
