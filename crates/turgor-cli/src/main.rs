@@ -375,7 +375,7 @@ fn run_sweep(args: SweepArgs) -> Result<(), CliError> {
                 if stop.load(std::sync::atomic::Ordering::SeqCst) {
                     return Err(turgor::Error::Stopped("interrupted (Ctrl-C)".into()));
                 }
-                rows.push(SweepRow::Done(eq));
+                rows.push(SweepRow::done(eq));
                 next += 1;
                 pb.inc(1);
                 Ok(())
@@ -434,7 +434,7 @@ fn run_sweep(args: SweepArgs) -> Result<(), CliError> {
         Some(e) => {
             let done = rows
                 .iter()
-                .filter(|r| matches!(r, SweepRow::Done(_)))
+                .filter(|r| matches!(r, SweepRow::Done(..)))
                 .count();
             eprintln!(
                 "{done} of {} states were solved and written; the stopped paths are marked in the status column",
@@ -450,8 +450,8 @@ fn report_warnings(rows: &[SweepRow]) {
     let mut strain = (0usize, f64::NAN, f64::NAN);
     let mut crossing = (0usize, f64::NAN, f64::NAN);
     for r in rows {
-        if let SweepRow::Done(eq) = r {
-            for w in eq.warnings() {
+        if let SweepRow::Done(eq, warnings) = r {
+            for w in warnings {
                 let slot = match w {
                     turgor::validity::Warning::LargeStrain { .. } => &mut strain,
                     _ => &mut crossing,

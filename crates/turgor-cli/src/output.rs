@@ -5,6 +5,7 @@ use serde_json::{Map, Value};
 use std::io::Write;
 use std::path::Path;
 use turgor::equilibrium::Shape;
+use turgor::validity::Warning;
 use turgor::Equilibrium;
 
 /// Keys that are dimensional (SI): reported for config-file cells only.
@@ -70,8 +71,8 @@ pub fn fields(eq: &Equilibrium, mode: Mode) -> Vec<(&'static str, Option<f64>)> 
 
 /// One row of a sweep: a converged state, or the point where a Θ path stopped.
 pub enum SweepRow {
-    /// A converged state.
-    Done(Equilibrium),
+    /// A converged state and its validity warnings (computed once, in the worker thread).
+    Done(Box<Equilibrium>, Vec<Warning>),
     /// The path of clamping angle `theta` stopped before dimensionless pressure `pressure`.
     Stopped {
         theta: f64,
@@ -80,8 +81,16 @@ pub enum SweepRow {
     },
 }
 
-fn warnings_text(eq: &Equilibrium) -> String {
-    eq.warnings()
+impl SweepRow {
+    /// A converged state, with its warnings.
+    pub fn done(eq: Equilibrium) -> Self {
+        let w = eq.warnings();
+        SweepRow::Done(Box::new(eq), w)
+    }
+}
+
+fn warnings_text(warnings: &[Warning]) -> String {
+    warnings
         .iter()
         .map(|w| w.to_string())
         .collect::<Vec<_>>()
@@ -145,6 +154,10 @@ pub fn table(eq: &Equilibrium, mode: Mode) -> String {
 /// A JSON object of the outputs (undefined quantities omitted), with the list of validity
 /// `warnings`.
 pub fn json_object(eq: &Equilibrium, mode: Mode) -> Value {
+    json_values(eq, mode, &eq.warnings())
+}
+
+fn json_values(eq: &Equilibrium, mode: Mode, warnings: &[Warning]) -> Value {
     let mut m = Map::new();
     for (k, v) in fields(eq, mode) {
         if let Some(x) = v {
@@ -156,11 +169,7 @@ pub fn json_object(eq: &Equilibrium, mode: Mode) -> Value {
             m.insert(k.to_string(), val);
         }
     }
-    let warnings: Vec<Value> = eq
-        .warnings()
-        .iter()
-        .map(|w| Value::from(w.to_string()))
-        .collect();
+    let warnings: Vec<Value> = warnings.iter().map(|w| Value::from(w.to_string())).collect();
     m.insert("warnings".into(), Value::Array(warnings));
     Value::Object(m)
 }
@@ -173,7 +182,7 @@ pub fn write_csv(w: &mut dyn Write, rows: &[SweepRow], mode: Mode) -> std::io::R
     wr.write_record(names.iter().copied().chain(["status", "warnings"]))?;
     for row in rows {
         match row {
-            SweepRow::Done(eq) => {
+            SweepRow::Done(eq, warnings) => {
                 let mut rec: Vec<String> = fields(eq, mode)
                     .iter()
                     .map(|(k, v)| match v {
@@ -183,7 +192,7 @@ pub fn write_csv(w: &mut dyn Write, rows: &[SweepRow], mode: Mode) -> std::io::R
                     })
                     .collect();
                 rec.push("ok".into());
-                rec.push(warnings_text(eq));
+                rec.push(warnings_text(warnings));
                 wr.write_record(rec)?;
             }
             SweepRow::Stopped {
@@ -213,8 +222,8 @@ pub fn write_json_rows(w: &mut dyn Write, rows: &[SweepRow], mode: Mode) -> std:
     let arr: Vec<Value> = rows
         .iter()
         .map(|r| match r {
-            SweepRow::Done(eq) => {
-                let mut v = json_object(eq, mode);
+            SweepRow::Done(eq, warnings) => {
+                let mut v = json_values(eq, mode, warnings);
                 v["status"] = Value::from("ok");
                 v
             }
