@@ -169,7 +169,10 @@ fn json_values(eq: &Equilibrium, mode: Mode, warnings: &[Warning]) -> Value {
             m.insert(k.to_string(), val);
         }
     }
-    let warnings: Vec<Value> = warnings.iter().map(|w| Value::from(w.to_string())).collect();
+    let warnings: Vec<Value> = warnings
+        .iter()
+        .map(|w| Value::from(w.to_string()))
+        .collect();
     m.insert("warnings".into(), Value::Array(warnings));
     Value::Object(m)
 }
