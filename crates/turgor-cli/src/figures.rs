@@ -245,6 +245,60 @@ fn colour_bar<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>) -> Draw {
     Ok(())
 }
 
+/// One Θ curve of Figs. 2–3: coloured points, or the dashed black Θ_max curve, with its
+/// legend entry.
+fn theta_curve<'a, DB: DrawingBackend + 'a, X, Y>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    pts: Vec<(f64, f64)>,
+    label: &str,
+    colour: Option<usize>,
+) -> Draw
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    match colour {
+        Some(i) => {
+            let c = THETA_COLOURS[i];
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))
+                .t()?
+                .label(label)
+                .legend(move |(x, y)| Circle::new((x + 8, y), 4, c.filled()));
+        }
+        None => {
+            chart
+                .draw_series(DashedLineSeries::new(pts, 6, 4, BLACK.stroke_width(2)))
+                .t()?
+                .label(label)
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 16, y)], BLACK.stroke_width(2))
+                });
+        }
+    }
+    Ok(())
+}
+
+/// The legend box, in one style for every figure.
+fn legend<'a, DB: DrawingBackend + 'a, X, Y>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    position: SeriesLabelPosition,
+    size: u32,
+) -> Draw
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FONT, size))
+        .draw()
+        .t()
+}
+
 /// Fig. 2: (a) Â₀ and (b) ŵ₀ against 𝒫, with the inset of the flaccid Â₀(Θ).
 fn draw_fig2<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &SymmetricData) -> Draw {
     let (main, bar) = root.split_horizontally(root.dim_in_pixel().0 - 90);
@@ -282,35 +336,17 @@ fn draw_fig2<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &Symmetric
                 .skip(1)
                 .map(|e| (e.pressure_hat, get(e)))
                 .collect();
-            let colour = colour_of(*c);
-            if c.is_some() {
-                chart
-                    .draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))
-                    .t()?
-                    .label(label.clone())
-                    .legend(move |(x, y)| Circle::new((x + 8, y), 4, colour.filled()));
-            } else {
-                chart
-                    .draw_series(DashedLineSeries::new(pts, 6, 4, BLACK.stroke_width(2)))
-                    .t()?
-                    .label(label.clone())
-                    .legend(|(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 16, y)], BLACK.stroke_width(2))
-                    });
-            }
+            theta_curve(&mut chart, pts, label, *c)?;
         }
-        chart
-            .configure_series_labels()
-            .position(if k == 0 {
+        legend(
+            &mut chart,
+            if k == 0 {
                 SeriesLabelPosition::UpperLeft
             } else {
                 SeriesLabelPosition::LowerLeft
-            })
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FONT, 13))
-            .draw()
-            .t()?;
+            },
+            13,
+        )?;
         if k == 0 {
             // Inset: flaccid Â₀(Θ), maximal at Θ_max.
             let (w, h) = panel.dim_in_pixel();
@@ -430,12 +466,8 @@ fn draw_fig3<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &Symmetric
             .skip(1)
             .filter_map(|e| e.b_eff_hat.map(|b| (e.pressure_hat, b)))
             .collect();
+        theta_curve(&mut chart, pts, label, *c)?;
         if c.is_some() {
-            chart
-                .draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))
-                .t()?
-                .label(label.clone())
-                .legend(move |(x, y)| Circle::new((x + 8, y), 4, colour.filled()));
             // Flaccid asymptote B̂_eff⁰(Θ) (coloured line, small pressures).
             let b0 = flaccid_bending_modulus(*theta, paper::ASPECT, paper::BENDING);
             chart
@@ -464,24 +496,9 @@ fn draw_fig3<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &Symmetric
                     .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], BLACK));
                 turgid_labelled = true;
             }
-        } else {
-            chart
-                .draw_series(DashedLineSeries::new(pts, 6, 4, BLACK.stroke_width(2)))
-                .t()?
-                .label(label.clone())
-                .legend(|(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 16, y)], BLACK.stroke_width(2))
-                });
         }
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FONT, 13))
-        .draw()
-        .t()?;
+    legend(&mut chart, SeriesLabelPosition::UpperLeft, 13)?;
     colour_bar(&bar)
 }
 
@@ -671,14 +688,7 @@ fn draw_fig5<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &[Asymmetr
                 .draw_series(LineSeries::new(c.large.clone(), colour.stroke_width(2)))
                 .t()?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FONT, 12))
-            .draw()
-            .t()?;
+        legend(&mut chart, SeriesLabelPosition::UpperLeft, 12)?;
         chart
             .draw_series(std::iter::once(Text::new(
                 "dashed: small-P asymptote; solid: membrane limit",
@@ -784,15 +794,7 @@ fn draw_actuator<DB: DrawingBackend>(
             .draw_series(pts.iter().map(|&p| Circle::new(p, 2, colour.filled())))
             .t()?;
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FONT, 13))
-        .draw()
-        .t()?;
-    Ok(())
+    legend(&mut chart, SeriesLabelPosition::UpperRight, 13)
 }
 
 /// Outlines to scale: the three regimes of Fig. 2 (Θ > Θ_max, Θ_max, Θ < Θ_max) at several 𝒫.
