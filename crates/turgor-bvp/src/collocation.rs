@@ -25,8 +25,13 @@ pub struct Workspace {
     pub fmid: Vec<f64>,
     jy_node: Vec<f64>,
     jp_node: Vec<f64>,
+    /// `∂f/∂y` at every interval midpoint, (N−1)×n×n, from the last [`jacobian`].
     jy_mid: Vec<f64>,
+    /// `∂f/∂p` at every interval midpoint, (N−1)×n×k.
     jp_mid: Vec<f64>,
+    /// Whether `jy_mid`/`jp_mid` belong to the current point (set by [`jacobian`], cleared by
+    /// [`residual`]).
+    mid_jacobians_valid: bool,
     tmp: Vec<f64>,
 }
 
@@ -37,8 +42,8 @@ impl Workspace {
         self.fmid.resize((nodes - 1) * n, 0.0);
         self.jy_node.resize(nodes * n * n, 0.0);
         self.jp_node.resize(nodes * n * k, 0.0);
-        self.jy_mid.resize(n * n, 0.0);
-        self.jp_mid.resize(n * k, 0.0);
+        self.jy_mid.resize((nodes - 1) * n * n, 0.0);
+        self.jp_mid.resize((nodes - 1) * n * k, 0.0);
         self.tmp.resize(4 * n * n.max(k).max(1), 0.0);
     }
 }
@@ -151,17 +156,13 @@ pub fn jacobian<P: BvpProblem + ?Sized>(
         let jj = &ws.jy_node[(i + 1) * n * n..(i + 2) * n * n];
         let pi = &ws.jp_node[i * n * k..(i + 1) * n * k];
         let pj = &ws.jp_node[(i + 1) * n * k..(i + 2) * n * k];
-        ws.jy_mid.fill(0.0);
-        ws.jp_mid.fill(0.0);
-        problem.rhs_jacobian(
-            x[i] + 0.5 * h,
-            &ws.ymid[i * n..(i + 1) * n],
-            p,
-            &mut ws.jy_mid,
-            &mut ws.jp_mid,
-        );
-        let jm = &ws.jy_mid;
-        let pm = &ws.jp_mid;
+        let jm = &mut ws.jy_mid[i * n * n..(i + 1) * n * n];
+        let pm = &mut ws.jp_mid[i * n * k..(i + 1) * n * k];
+        jm.fill(0.0);
+        pm.fill(0.0);
+        problem.rhs_jacobian(x[i] + 0.5 * h, &ws.ymid[i * n..(i + 1) * n], p, jm, pm);
+        let jm = &ws.jy_mid[i * n * n..(i + 1) * n * n];
+        let pm = &ws.jp_mid[i * n * k..(i + 1) * n * k];
         // t_left = Jm (I/2 + h/8 Ji), t_right = Jm (I/2 − h/8 Jj), t_p = Jm dym_dp
         for r in 0..n {
             for c in 0..n {
@@ -205,6 +206,7 @@ pub fn jacobian<P: BvpProblem + ?Sized>(
             blk[(n + r) * w + m + n + r] = 1.0;
         }
     }
+    ws.mid_jacobians_valid = true;
     a
 }
 
@@ -232,13 +234,19 @@ pub fn data_derivative<P: BvpProblem + ?Sized, D: DataDerivative + ?Sized>(
     let mut jy = vec![0.0; n * n];
     let mut jp = vec![0.0; n * k];
     let mut fqm = vec![0.0; n];
+    let cached = ws.mid_jacobians_valid && ws.jy_mid.len() == (nodes - 1) * n * n;
     for i in 0..nodes - 1 {
         let h = x[i + 1] - x[i];
         let ym = &ws.ymid[i * n..(i + 1) * n];
         let xm = x[i] + 0.5 * h;
-        jy.fill(0.0);
-        jp.fill(0.0);
-        problem.rhs_jacobian(xm, ym, p, &mut jy, &mut jp);
+        let jm: &[f64] = if cached {
+            &ws.jy_mid[i * n * n..(i + 1) * n * n]
+        } else {
+            jy.fill(0.0);
+            jp.fill(0.0);
+            problem.rhs_jacobian(xm, ym, p, &mut jy, &mut jp);
+            &jy
+        };
         fqm.fill(0.0);
         d.rhs_dq(xm, ym, p, &mut fqm);
         let fi = &fq[i * n..(i + 1) * n];
@@ -248,7 +256,7 @@ pub fn data_derivative<P: BvpProblem + ?Sized, D: DataDerivative + ?Sized>(
             // d ym/dq = −h/8 (fq_j − fq_i)
             let mut jm_dym = 0.0;
             for l in 0..n {
-                jm_dym += jy[row * n + l] * (-0.125 * h) * (fj[l] - fi[l]);
+                jm_dym += jm[row * n + l] * (-0.125 * h) * (fj[l] - fi[l]);
             }
             r[row] = -h / 6.0 * (fi[row] + 4.0 * (fqm[row] + jm_dym) + fj[row]);
         }
