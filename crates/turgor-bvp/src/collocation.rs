@@ -164,19 +164,24 @@ pub fn jacobian<P: BvpProblem + ?Sized>(
         let jm = &ws.jy_mid[i * n * n..(i + 1) * n * n];
         let pm = &ws.jp_mid[i * n * k..(i + 1) * n * k];
         // t_left = Jm (I/2 + h/8 Ji), t_right = Jm (I/2 − h/8 Jj), t_p = Jm dym_dp
+        // Row-oriented, skipping zero entries of Jm (Jacobians of coupled subsystems are
+        // block-sparse), with contiguous inner loops.
         for r in 0..n {
+            let tl = &mut t_left[r * n..(r + 1) * n];
+            let tr = &mut t_right[r * n..(r + 1) * n];
             for c in 0..n {
-                let mut sl = 0.5 * jm[r * n + c];
-                let mut sr = sl;
-                for l in 0..n {
-                    let v = jm[r * n + l];
-                    if v != 0.0 {
-                        sl += v * 0.125 * h * ji[l * n + c];
-                        sr -= v * 0.125 * h * jj[l * n + c];
+                tl[c] = 0.5 * jm[r * n + c];
+                tr[c] = tl[c];
+            }
+            for l in 0..n {
+                let v = 0.125 * h * jm[r * n + l];
+                if v != 0.0 {
+                    let (ri, rj) = (&ji[l * n..(l + 1) * n], &jj[l * n..(l + 1) * n]);
+                    for c in 0..n {
+                        tl[c] += v * ri[c];
+                        tr[c] -= v * rj[c];
                     }
                 }
-                t_left[r * n + c] = sl;
-                t_right[r * n + c] = sr;
             }
             for c in 0..k {
                 let mut s = 0.0;
