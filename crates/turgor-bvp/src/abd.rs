@@ -91,8 +91,13 @@ impl AbdMatrix {
         y
     }
 
-    /// Factor the matrix (consumes it). Fails if a pivot is zero or not finite.
-    pub fn factor(self) -> Result<AbdLu, BvpError> {
+    /// Whether this matrix has the given shape (block size, left rows, block columns).
+    pub fn has_shape(&self, m: usize, na: usize, nodes: usize) -> bool {
+        self.m == m && self.na == na && self.nblocks + 1 == nodes
+    }
+
+    /// Factor the matrix. Fails if a pivot is zero or not finite.
+    pub fn factor(&self) -> Result<AbdLu, BvpError> {
         let m = self.m;
         let na = self.na;
         let q = na + m;

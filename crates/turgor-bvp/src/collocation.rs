@@ -32,10 +32,18 @@ pub struct Workspace {
     /// Whether `jy_mid`/`jp_mid` belong to the current point (set by [`jacobian`], cleared by
     /// [`residual`]).
     mid_jacobians_valid: bool,
+    /// A Newton matrix of the current mesh's shape, handed back by [`Workspace::recycle`]: its
+    /// structural zeros stay zero, so the next [`jacobian`] need not clear it.
+    spare: Option<AbdMatrix>,
     tmp: Vec<f64>,
 }
 
 impl Workspace {
+    /// Give a Newton matrix back for reuse by the next [`jacobian`] on the same mesh.
+    pub fn recycle(&mut self, a: AbdMatrix) {
+        self.spare = Some(a);
+    }
+
     fn ensure(&mut self, nodes: usize, n: usize, k: usize) {
         self.f.resize(nodes * n, 0.0);
         self.ymid.resize((nodes - 1) * n, 0.0);
@@ -117,7 +125,11 @@ pub fn jacobian<P: BvpProblem + ?Sized>(
     let na = problem.n_left();
     let nodes = x.len();
     ws.ensure(nodes, n, k);
-    let mut a = AbdMatrix::zeros(m, na, nodes);
+    // Every entry that is not a structural zero is overwritten below.
+    let mut a = match ws.spare.take() {
+        Some(a) if a.has_shape(m, na, nodes) => a,
+        _ => AbdMatrix::zeros(m, na, nodes),
+    };
 
     // Boundary rows.
     {

@@ -228,6 +228,7 @@ pub fn newton<P: BvpProblem + ?Sized>(
     for it in 0..opts.max_newton_iterations {
         let jac = collocation::jacobian(problem, &sol.x, &sol.y, &sol.p, &mut ws);
         let lu = jac.factor()?;
+        ws.recycle(jac);
         let mut delta: Vec<f64> = res.iter().map(|v| -v).collect();
         lu.solve_in_place(&mut delta);
         let nrm = weighted_norm(&delta, &w);
