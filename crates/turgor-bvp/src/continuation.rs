@@ -146,16 +146,22 @@ where
     let mut sol = start;
     let mut step = opts.initial_step;
     let mut scale = opts.scale;
-    let linearize = |lambda: f64, sol: &Solution, target: f64, step: f64| {
-        Linearization::new(&family.problem(lambda), sol).map_err(|cause| {
-            ContinuationError::Failed(ContinuationFailure {
-                reached: lambda,
-                attempted: target,
-                step,
-                cause,
-                residual: sol.max_residual,
-            })
+    let sopts = SolverOptions {
+        max_newton_iterations: opts.max_newton_per_step,
+        ..opts.solver
+    };
+    let failed = |reached: f64, attempted: f64, step: f64, cause: BvpError, sol: &Solution| {
+        ContinuationError::Failed(ContinuationFailure {
+            reached,
+            attempted,
+            step,
+            cause,
+            residual: sol.max_residual,
         })
+    };
+    let linearize = |lambda: f64, sol: &Solution, target: f64, step: f64| {
+        Linearization::new(&family.problem(lambda), sol)
+            .map_err(|cause| failed(lambda, target, step, cause, sol))
     };
     let mut lin = linearize(
         lambda,
@@ -177,8 +183,6 @@ where
                 for (v, d) in guess.p.iter_mut().zip(&tangent.dp) {
                     *v += dl * d;
                 }
-                let mut sopts = opts.solver;
-                sopts.max_newton_iterations = opts.max_newton_per_step;
                 let next_problem = family.problem(next);
                 match solve(&next_problem, guess, &sopts) {
                     Ok(new) => {
@@ -194,33 +198,22 @@ where
                         break;
                     }
                     Err(cause) => {
-                        if let StepScale::Log { floor } = scale {
-                            if lambda < floor {
-                                // The first step from below the floor is shortened by lowering
-                                // the floor itself.
-                                if floor < 1e-30 {
-                                    return Err(ContinuationError::Failed(ContinuationFailure {
-                                        reached: lambda,
-                                        attempted: next,
-                                        step,
-                                        cause,
-                                        residual: sol.max_residual,
-                                    }));
+                        // The first step from below the log floor is shortened by lowering
+                        // the floor itself; any other step by shortening it.
+                        let give_up = match scale {
+                            StepScale::Log { floor } if lambda < floor => {
+                                if floor >= 1e-30 {
+                                    scale = StepScale::Log {
+                                        floor: floor * 1e-2,
+                                    };
+                                    continue;
                                 }
-                                scale = StepScale::Log {
-                                    floor: floor * 1e-2,
-                                };
-                                continue;
+                                true
                             }
-                        }
-                        if step <= opts.min_step {
-                            return Err(ContinuationError::Failed(ContinuationFailure {
-                                reached: lambda,
-                                attempted: next,
-                                step,
-                                cause,
-                                residual: sol.max_residual,
-                            }));
+                            _ => step <= opts.min_step,
+                        };
+                        if give_up {
+                            return Err(failed(lambda, next, step, cause, &sol));
                         }
                         step = (step * 0.25).max(opts.min_step);
                     }

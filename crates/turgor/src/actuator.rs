@@ -7,7 +7,6 @@
 //! needs no finite differences.
 
 use crate::error::{require_positive, Error, InputError};
-use crate::paper::actuator_cell;
 use crate::walls::Cell;
 use crate::SolveOptions;
 
@@ -172,18 +171,14 @@ fn parse_quantity_with_unit(parameter: &str, value: &str, unit: &str) -> Result<
     )
 }
 
-/// The paper's actuator cell with modulus `e` (Pa).
-pub fn paper_actuator(e: f64) -> Cell {
-    actuator_cell(e)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::paper::actuator_cell;
 
     #[test]
     fn exact_modulus_derivative_matches_finite_difference() {
-        let cell = paper_actuator(1e6);
+        let cell = actuator_cell(1e6);
         let opts = SolveOptions::default();
         let p = [5e3];
         let e = 0.9e6;
@@ -198,7 +193,7 @@ mod tests {
 
     #[test]
     fn fit_recovers_a_known_modulus_from_noisy_data() {
-        let cell = paper_actuator(1e6);
+        let cell = actuator_cell(1e6);
         let opts = SolveOptions::default();
         let e_true = 0.8e6;
         let pressures: Vec<f64> = (1..=10).map(|i| 1e3 * i as f64).collect();

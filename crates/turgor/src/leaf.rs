@@ -17,8 +17,8 @@
 
 use crate::error::{require_positive, Error, InputError};
 use crate::units::{parse_quantity, Kind};
-use crate::walls::{Cell, LateralWall, Load, SurfaceWall};
-use crate::{solve, SolveOptions};
+use crate::walls::{Cell, LateralWall, SurfaceWall};
+use crate::SolveOptions;
 
 /// Gravitational acceleration (m/s²).
 pub const GRAVITY: f64 = 9.81;
@@ -228,28 +228,10 @@ pub fn parse_species(text: &str) -> Result<Vec<Species>, InputError> {
 /// The illustrative moss table shipped with turgor (`examples/moss-species.csv`).
 pub const ILLUSTRATIVE_SPECIES: &str = include_str!("../../../examples/moss-species.csv");
 
-/// Convenience: `B_eff` of a species' cell at one pressure (N·m per unit width).
-pub fn bending_modulus(
-    species: &Species,
-    a: &LeafAssumptions,
-    pressure: f64,
-    opts: &SolveOptions,
-) -> Result<f64, Error> {
-    let cell = species.cell(a)?;
-    let eq = solve(
-        &cell,
-        &Load {
-            pressure,
-            moment: 0.0,
-        },
-        opts,
-    )?;
-    Ok(eq.b_eff.unwrap_or(f64::NAN))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::{solve, Load};
 
     #[test]
     fn illustrative_table_parses_and_limits_follow_the_definitions() {
@@ -260,7 +242,14 @@ mod tests {
         let limits = s
             .size_limits(&a, &[0.0, 0.8e6], &SolveOptions::default())
             .unwrap();
-        let b0 = bending_modulus(s, &a, 0.0, &SolveOptions::default()).unwrap();
+        let b0 = solve(
+            &s.cell(&a).unwrap(),
+            &Load::default(),
+            &SolveOptions::default(),
+        )
+        .unwrap()
+        .b_eff
+        .unwrap();
         assert!((limits[0].b_eff / b0 - 1.0).abs() < 1e-12);
         let l = &limits[1];
         let w = a.density * GRAVITY * s.lamina_thickness;

@@ -251,9 +251,8 @@ impl Equilibrium {
         "nodes",
     ];
 
-    /// `dκ_eff/dp` at this state (1/(m·Pa)): an exact derivative of the reported discrete
-    /// solution (one extra factorization and solve).
-    pub fn kappa_pressure_derivative(&self) -> Result<f64, Error> {
+    /// `dZ/d𝒫` of the reported discrete solution (one factorization and solve).
+    fn pressure_sensitivity(&self) -> Result<turgor_bvp::Sensitivity, Error> {
         let mut lin = Linearization::new(&self.model, &self.solution).map_err(|cause| {
             Error::Convergence(ConvergenceError {
                 what: "pressure 𝒫",
@@ -265,17 +264,21 @@ impl Equilibrium {
                 suggestion: "the state is singular (a fold?)".into(),
             })
         })?;
-        let d = lin.sensitivity(
+        Ok(lin.sensitivity(
             &self.model,
             &ModelDerivative {
                 model: self.model,
                 datum: Datum::Pressure,
             },
-        );
-        let (w, phi) = (self.solution.p[W], self.solution.p[PHI]);
-        let dkappa = 2.0 * phi.cos() * d.dp[PHI] / w - 2.0 * phi.sin() * d.dp[W] / (w * w);
-        let lref = self.cell.mean_length();
-        Ok(dkappa / lref * lref / self.cell.mean_stretching_modulus())
+        ))
+    }
+
+    /// `dκ_eff/dp` at this state (1/(m·Pa)): an exact derivative of the reported discrete
+    /// solution (one extra factorization and solve).
+    pub fn kappa_pressure_derivative(&self) -> Result<f64, Error> {
+        let d = self.pressure_sensitivity()?;
+        // κ = κ̃/L̄ and 𝒫 = p L̄/Ȳ, so dκ/dp = (dκ̃/d𝒫)/Ȳ.
+        Ok(kappa_rate(&self.solution.p, &d.dp) / self.cell.mean_stretching_modulus())
     }
 
     /// Limits of validity of this solution (large strain, crossing walls).
@@ -338,8 +341,7 @@ fn moduli(model: &CellModel, sol: &Solution, lin: &mut Linearization) -> Moduli 
     let dm = sens(Datum::Moment);
     let dp = sens(Datum::Pressure);
     let dt = sens(Datum::Tension);
-    let (w, phi) = (sol.p[W], sol.p[PHI]);
-    let dkappa = 2.0 * phi.cos() * dm.dp[PHI] / w - 2.0 * phi.sin() * dm.dp[W] / (w * w);
+    let (w, dkappa) = (sol.p[W], kappa_rate(&sol.p, &dm.dp));
     let area = scalars(model, sol).area;
     Moduli {
         b: 1.0 / dkappa,
@@ -428,6 +430,12 @@ fn area_rate(model: &CellModel, sol: &Solution, d: &turgor_bvp::Sensitivity) -> 
         integral += h / 6.0 * (gi + 4.0 * dg(&ym, &fm, &dym, &dfm) + gj);
     }
     2.0 * ((dw * t * cp + w * dt * cp - w * t * sp * dphi) / 2.0 + integral)
+}
+
+/// The derivative of the dimensionless `κ_eff = 2 sin φ / w` along a parameter derivative `dp`.
+fn kappa_rate(p: &[f64], dp: &[f64]) -> f64 {
+    let (w, phi) = (p[W], p[PHI]);
+    2.0 * phi.cos() * dp[PHI] / w - 2.0 * phi.sin() * dp[W] / (w * w)
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -778,37 +786,16 @@ pub fn flaccid_response(cell: &Cell, opts: &SolveOptions) -> Result<FlaccidRespo
     opts.validate()?;
     // The reported flaccid solution (with its error control), linearised in pressure.
     let eq = solve(cell, &Load::default(), opts)?;
-    let (model, sol) = (eq.model, &eq.solution);
-    let mut lin = Linearization::new(&model, sol).map_err(|cause| {
-        Error::Convergence(ConvergenceError {
-            what: "pressure 𝒫",
-            reached: 0.0,
-            target: 0.0,
-            step: 0.0,
-            residual: sol.max_residual,
-            cause: cause.to_string(),
-            suggestion: "check the cell geometry".into(),
-        })
-    })?;
-    let d = lin.sensitivity(
-        &model,
-        &ModelDerivative {
-            model,
-            datum: Datum::Pressure,
-        },
-    );
-    let (w, phi) = (sol.p[W], sol.p[PHI]);
-    let (dw, dphi) = (d.dp[W], d.dp[PHI]);
+    let d = eq.pressure_sensitivity()?;
+    let (w, phi) = (eq.solution.p[W], eq.solution.p[PHI]);
     let lref = cell.mean_length();
-    // p̂ = p L̄/Ȳ: d/dp = (L̄/Ȳ) d/dp̂.
+    // 𝒫 = p L̄/Ȳ: d/dp = (L̄/Ȳ) d/d𝒫.
     let dp_hat = lref / cell.mean_stretching_modulus();
-    let kappa = 2.0 * phi.sin() / w;
-    let dkappa = 2.0 * phi.cos() * dphi / w - 2.0 * phi.sin() * dw / (w * w);
     Ok(FlaccidResponse {
-        kappa_eff: kappa / lref,
-        dkappa_dp: dkappa / lref * dp_hat,
+        kappa_eff: 2.0 * phi.sin() / w / lref,
+        dkappa_dp: kappa_rate(&eq.solution.p, &d.dp) / lref * dp_hat,
         w: w * lref,
-        dw_dp: dw * lref * dp_hat,
+        dw_dp: d.dp[W] * lref * dp_hat,
     })
 }
 
