@@ -6,11 +6,21 @@ use turgor_bench::*;
 use turgor_bvp::collocation::{jacobian, residual, system_size, Workspace};
 
 fn benches(c: &mut Criterion) {
-    let (model, start) = step_start();
-    c.bench_function("i_continuation_step", |b| b.iter(|| black_box(one_step(&model, &start))));
-    c.bench_function("ii_solve_flaccid_to_0.1", |b| b.iter(|| black_box(solve_to(0.1, 1e-4))));
-    c.bench_function("iii_fig3_sweep", |b| b.iter(|| black_box(fig3_sweep())));
-    c.bench_function("iv_stiff_B1e-7_P0.5", |b| b.iter(|| black_box(solve_to(0.5, 1e-7))));
+    // Each case at the default settings (claimed error ≤ 1e-9) and at the peer-matched ones
+    // (claimed error ≤ 1e-7).
+    for (suffix, opts) in [("", default_options()), ("_matched", matched_options())] {
+        let (model, start) = step_start(&opts);
+        c.bench_function(&format!("i_continuation_step{suffix}"), |b| {
+            b.iter(|| black_box(one_step(&model, &start, opts.tol)))
+        });
+        c.bench_function(&format!("ii_solve_flaccid_to_0.1{suffix}"), |b| {
+            b.iter(|| black_box(solve_to(0.1, 1e-4, &opts)))
+        });
+        c.bench_function(&format!("iii_fig3_sweep{suffix}"), |b| b.iter(|| black_box(fig3_sweep(&opts))));
+        c.bench_function(&format!("iv_stiff_B1e-7_P0.5{suffix}"), |b| {
+            b.iter(|| black_box(solve_to(0.5, 1e-7, &opts)))
+        });
+    }
     let mut g = c.benchmark_group("v_newton_step");
     for nodes in [100usize, 200, 400, 800, 1600, 3200] {
         let (m, sol) = newton_case(nodes);

@@ -89,6 +89,10 @@ pub struct SolverArgs {
     /// Node budget of the adaptive mesh
     #[arg(long, default_value_t = SolveOptions::default().max_nodes)]
     max_nodes: usize,
+    /// Target of the reported error estimate (> 0): the mesh is bisected until it is met.
+    /// `--tol 1e-5 --error-tol 1e-7` is several times faster, with errors still below 1e-7
+    #[arg(long, default_value_t = SolveOptions::default().error_tol, allow_hyphen_values = true)]
+    error_tol: f64,
 }
 
 impl SolverArgs {
@@ -96,6 +100,7 @@ impl SolverArgs {
         SolveOptions {
             tol: self.tol,
             max_nodes: self.max_nodes,
+            error_tol: self.error_tol,
             ..SolveOptions::default()
         }
     }

@@ -51,6 +51,43 @@ fn solve_prints_a_table_by_default() {
 }
 
 #[test]
+fn looser_error_target_stays_within_its_claim() {
+    // `--tol 1e-5 --error-tol 1e-7` (the fast setting of the README's performance section):
+    // the claimed estimate meets the target and the outputs stay within it of the default
+    // (1e-9) solution.
+    let args = [
+        "solve",
+        "--theta",
+        "pi/8",
+        "--pressure",
+        "0.3",
+        "--format",
+        "json",
+    ];
+    let fine = json(&turgor(&args));
+    let fast = json(&turgor(
+        &[&args[..], &["--tol", "1e-5", "--error-tol", "1e-7"]].concat(),
+    ));
+    let claim = fast["error_estimate"].as_f64().unwrap();
+    assert!(claim <= 1e-7, "claimed {claim}");
+    assert!(fast["nodes"].as_f64() < fine["nodes"].as_f64());
+    for key in [
+        "w_hat",
+        "area_hat",
+        "t_hat",
+        "b_eff_hat",
+        "k2d_hat",
+        "y_eff_hat",
+    ] {
+        let (a, b) = (fast[key].as_f64().unwrap(), fine[key].as_f64().unwrap());
+        assert!(
+            (a / b - 1.0).abs() <= claim + 1e-9,
+            "{key}: {a} vs {b}, claim {claim}"
+        );
+    }
+}
+
+#[test]
 fn solve_json_flaccid_limits() {
     let v = json(&turgor(&[
         "solve",
@@ -246,6 +283,8 @@ fn bad_input_exits_2_naming_the_parameter() {
     assert_input_error(&["solve", "--pressure", "-0.1"], &["--pressure", "-0.1"]);
     assert_input_error(&["solve", "--moment", "nan"], &["--moment"]);
     assert_input_error(&["solve", "--tol", "0"], &["tol"]);
+    assert_input_error(&["solve", "--error-tol", "0"], &["error_tol", "0"]);
+    assert_input_error(&["sweep", "--error-tol", "-1e-7"], &["error_tol"]);
     assert_input_error(&["sweep", "--points", "0"], &["--points"]);
     assert_input_error(&["sweep", "--pressure-min", "-1"], &["--pressure-min"]);
     assert_input_error(

@@ -379,10 +379,11 @@ equilibrium_methods! {
     }
 }
 
-fn options(tol: f64, max_nodes: usize) -> PyResult<SolveOptions> {
+fn options(tol: f64, max_nodes: usize, error_tol: f64) -> PyResult<SolveOptions> {
     let o = SolveOptions {
         tol,
         max_nodes,
+        error_tol,
         ..SolveOptions::default()
     };
     o.validate().map_err(input_err)?;
@@ -392,7 +393,7 @@ fn options(tol: f64, max_nodes: usize) -> PyResult<SolveOptions> {
 /// Solve one equilibrium of `cell` at `pressure` (Pa; 𝒫 for `Cell.symmetric`) and applied
 /// `moment` (N per unit depth; 𝒜μ̂ for `Cell.symmetric`). Releases the GIL while solving.
 #[pyfunction]
-#[pyo3(signature = (cell, pressure, moment = 0.0, *, tol = 1e-7, max_nodes = 20_000))]
+#[pyo3(signature = (cell, pressure, moment = 0.0, *, tol = 1e-7, max_nodes = 20_000, error_tol = 1e-9))]
 fn solve(
     py: Python<'_>,
     cell: PyCell,
@@ -400,8 +401,9 @@ fn solve(
     moment: f64,
     tol: f64,
     max_nodes: usize,
+    error_tol: f64,
 ) -> PyResult<PyEquilibrium> {
-    let opts = options(tol, max_nodes)?;
+    let opts = options(tol, max_nodes, error_tol)?;
     let load = Load { pressure, moment };
     py.detach(|| turgor::solve(&cell.0, &load, &opts))
         .map(PyEquilibrium)
@@ -413,7 +415,7 @@ fn solve(
 /// line's CSV columns (`pressure, phi, t_hat, w_hat, area_hat, strain_max, kappa_eff_hat,
 /// b_eff_hat, error_estimate, p, w, …`); `b_eff_hat`/`b_eff` are present only where defined.
 #[pyfunction]
-#[pyo3(signature = (cell, pressures, moment = 0.0, *, tol = 1e-7, max_nodes = 20_000))]
+#[pyo3(signature = (cell, pressures, moment = 0.0, *, tol = 1e-7, max_nodes = 20_000, error_tol = 1e-9))]
 fn sweep<'py>(
     py: Python<'py>,
     cell: PyCell,
@@ -421,8 +423,9 @@ fn sweep<'py>(
     moment: f64,
     tol: f64,
     max_nodes: usize,
+    error_tol: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let opts = options(tol, max_nodes)?;
+    let opts = options(tol, max_nodes, error_tol)?;
     let rows = py.detach(|| {
         let mut rows = Vec::with_capacity(pressures.len());
         turgor::sweep_pressures(&cell.0, &pressures, moment, &opts, |eq| {

@@ -159,9 +159,19 @@ class Equilibrium:
     def shape(self) -> dict[str, npt.NDArray[np.float64]]:
         """Wall profiles: top_/bottom_ s, x, z, theta, alpha, moment; left_/right_lateral (2×2)."""
 
-def solve(cell: Cell, pressure: float, moment: float = 0.0, *, tol: float = 1e-7, max_nodes: int = 20000) -> Equilibrium:
+def solve(
+    cell: Cell,
+    pressure: float,
+    moment: float = 0.0,
+    *,
+    tol: float = 1e-7,
+    max_nodes: int = 20000,
+    error_tol: float = 1e-9,
+) -> Equilibrium:
     """Solve one equilibrium at pressure (Pa; 𝒫 for Cell.symmetric) and moment (N per unit
-    depth). Raises ValueError for bad input and ConvergenceError if the load is not reached."""
+    depth). `error_tol` is the target of the reported error estimate (the mesh is bisected
+    until it is met); `tol=1e-5, error_tol=1e-7` is ~5x faster with errors still below 1e-7.
+    Raises ValueError for bad input and ConvergenceError if the load is not reached."""
 
 def sweep(
     cell: Cell,
@@ -170,6 +180,7 @@ def sweep(
     *,
     tol: float = 1e-7,
     max_nodes: int = 20000,
+    error_tol: float = 1e-9,
 ) -> dict[str, npt.NDArray[np.float64]]:
     """Solve at each (non-decreasing) pressure along one continuation path, GIL released.
     Returns float64 arrays keyed like the CLI's CSV columns."""
