@@ -26,6 +26,7 @@ pub mod membrane;
 pub mod model;
 pub mod paper;
 pub mod solve;
+pub mod symmetric;
 pub mod table;
 pub mod units;
 pub mod validity;

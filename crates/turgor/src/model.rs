@@ -231,6 +231,71 @@ fn wall_load_derivatives(
     (d_t, d_n, d_p)
 }
 
+/// One wall's RHS `[x', z', θ', m']` (MODEL.md §2) under the loads `T = tt`, `N = nn`.
+pub(crate) fn wall_rhs(wp: &WallParams, p: f64, tt: f64, nn: f64, yw: &[f64], out: &mut [f64]) {
+    let pt = wall_point(wp, p, tt, nn, yw);
+    let c = wp.half_length;
+    out[0] = c * pt.alpha * pt.ct;
+    out[1] = c * pt.alpha * pt.st;
+    out[2] = c * yw[3] / wp.bending;
+    out[3] = c * pt.alpha * pt.g;
+}
+
+/// One wall's `∂f/∂y` (4 × 4), written into `dfdy` with row stride `stride` from column
+/// `col` (other entries untouched); returns `∂f/∂T`, `∂f/∂N` and the direct `∂f/∂p`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn wall_jacobian(
+    wp: &WallParams,
+    p: f64,
+    tt: f64,
+    nn: f64,
+    yw: &[f64],
+    dfdy: &mut [f64],
+    stride: usize,
+    col: usize,
+) -> ([f64; 4], [f64; 4], [f64; 4]) {
+    let pt = wall_point(wp, p, tt, nn, yw);
+    let c = wp.half_length;
+    let sp = wp.sigma * p;
+    let inv_y = 1.0 / wp.stretching;
+    // ∂Q/∂(x, z, θ) = (−σp sin θ, σp cos θ, −G); ∂G/∂(x, z, θ) = (σp cos θ, σp sin θ, Q)
+    let dq = [-sp * pt.st, sp * pt.ct, -pt.g];
+    let dg = [sp * pt.ct, sp * pt.st, pt.q];
+    for j in 0..3 {
+        let da = dq[j] * inv_y;
+        dfdy[col + j] = c * da * pt.ct;
+        dfdy[stride + col + j] = c * da * pt.st;
+        dfdy[3 * stride + col + j] = c * (da * pt.g + pt.alpha * dg[j]);
+    }
+    // the explicit θ-dependence of cos θ, sin θ
+    dfdy[col + 2] -= c * pt.alpha * pt.st;
+    dfdy[stride + col + 2] += c * pt.alpha * pt.ct;
+    dfdy[2 * stride + col + 3] = c / wp.bending;
+    wall_load_derivatives(wp, &pt, yw)
+}
+
+/// `∂f/∂q` of wall `i` (4 entries) for a load datum `q`, at the forces of the current
+/// parameters.
+pub(crate) fn wall_data_derivative(
+    m: &CellModel,
+    datum: Datum,
+    forces: &Forces,
+    i: usize,
+    yw: &[f64],
+    out: &mut [f64],
+) {
+    let wp = &m.walls[i];
+    let pt = wall_point(wp, m.pressure, forces.t[i], forces.n[i], yw);
+    let (d_t, d_n, d_p) = wall_load_derivatives(wp, &pt, yw);
+    for r in 0..4 {
+        out[r] = match datum {
+            Datum::Pressure => d_p[r] + d_t[r] * forces.dt_dp[i] + d_n[r] * forces.dn_dp[i],
+            Datum::Moment => d_t[r] * forces.dt_dmu[i],
+            Datum::Tension => d_t[r] * 0.5,
+        };
+    }
+}
+
 impl BvpProblem for CellModel {
     fn n_states(&self) -> usize {
         N_STATES
@@ -245,15 +310,15 @@ impl BvpProblem for CellModel {
     fn rhs(&self, _s: f64, y: &[f64], p: &[f64], f: &mut [f64]) {
         let forces = self.forces(p);
         for i in 0..2 {
-            let wp = &self.walls[i];
-            let yw = &y[4 * i..4 * i + 4];
-            let pt = wall_point(wp, self.pressure, forces.t[i], forces.n[i], yw);
-            let c = wp.half_length;
-            let out = &mut f[4 * i..4 * i + 4];
-            out[0] = c * pt.alpha * pt.ct;
-            out[1] = c * pt.alpha * pt.st;
-            out[2] = c * yw[3] / wp.bending;
-            out[3] = c * pt.alpha * pt.g;
+            let (tt, nn) = (forces.t[i], forces.n[i]);
+            wall_rhs(
+                &self.walls[i],
+                self.pressure,
+                tt,
+                nn,
+                &y[4 * i..4 * i + 4],
+                &mut f[4 * i..4 * i + 4],
+            );
         }
     }
 
@@ -261,27 +326,17 @@ impl BvpProblem for CellModel {
         let forces = self.forces(p);
         let n = N_STATES;
         for i in 0..2 {
-            let wp = &self.walls[i];
-            let yw = &y[4 * i..4 * i + 4];
-            let pt = wall_point(wp, self.pressure, forces.t[i], forces.n[i], yw);
-            let c = wp.half_length;
-            let sp = wp.sigma * self.pressure;
-            let inv_y = 1.0 / wp.stretching;
-            // ∂Q/∂(x, z, θ) = (−σp sin θ, σp cos θ, −G); ∂G/∂(x, z, θ) = (σp cos θ, σp sin θ, Q)
-            let dq = [-sp * pt.st, sp * pt.ct, -pt.g];
-            let dg = [sp * pt.ct, sp * pt.st, pt.q];
             let o = 4 * i;
-            for j in 0..3 {
-                let da = dq[j] * inv_y;
-                dfdy[o * n + o + j] = c * da * pt.ct;
-                dfdy[(o + 1) * n + o + j] = c * da * pt.st;
-                dfdy[(o + 3) * n + o + j] = c * (da * pt.g + pt.alpha * dg[j]);
-            }
-            // the explicit θ-dependence of cos θ, sin θ
-            dfdy[o * n + o + 2] -= c * pt.alpha * pt.st;
-            dfdy[(o + 1) * n + o + 2] += c * pt.alpha * pt.ct;
-            dfdy[(o + 2) * n + o + 3] = c / wp.bending;
-            let (d_t, d_n, _) = wall_load_derivatives(wp, &pt, yw);
+            let (d_t, d_n, _) = wall_jacobian(
+                &self.walls[i],
+                self.pressure,
+                forces.t[i],
+                forces.n[i],
+                &y[o..o + 4],
+                &mut dfdy[o * n..],
+                n,
+                o,
+            );
             for r in 0..4 {
                 for j in 0..3 {
                     dfdp[(o + r) * N_PARAMS + j] =
@@ -362,20 +417,16 @@ pub struct ModelDerivative {
 
 impl DataDerivative for ModelDerivative {
     fn rhs_dq(&self, _s: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
-        let m = &self.model;
-        let forces = m.forces(p);
+        let forces = self.model.forces(p);
         for i in 0..2 {
-            let wp = &m.walls[i];
-            let yw = &y[4 * i..4 * i + 4];
-            let pt = wall_point(wp, m.pressure, forces.t[i], forces.n[i], yw);
-            let (d_t, d_n, d_p) = wall_load_derivatives(wp, &pt, yw);
-            for r in 0..4 {
-                out[4 * i + r] = match self.datum {
-                    Datum::Pressure => d_p[r] + d_t[r] * forces.dt_dp[i] + d_n[r] * forces.dn_dp[i],
-                    Datum::Moment => d_t[r] * forces.dt_dmu[i],
-                    Datum::Tension => d_t[r] * 0.5,
-                };
-            }
+            wall_data_derivative(
+                &self.model,
+                self.datum,
+                &forces,
+                i,
+                &y[4 * i..4 * i + 4],
+                &mut out[4 * i..4 * i + 4],
+            );
         }
     }
 

@@ -5,10 +5,11 @@ use crate::equilibrium::{scalars, shape, Scalars, Shape};
 use crate::error::{ConvergenceError, Error, InputError};
 use crate::flaccid::{flaccid_guess, flaccid_state};
 use crate::model::{CellModel, Datum, ModelDerivative, PHI, T, W};
+use crate::symmetric::{mirror, mirror_sensitivity, HalfCellModel, HalfDerivative, MomentResponse};
 use crate::walls::{Cell, Load};
 use turgor_bvp::{
-    continuation, solve_fixed_mesh, ContinuationError, ContinuationOptions, Family, Linearization,
-    Solution, SolverOptions, StepScale,
+    continuation, solve_fixed_mesh, BvpProblem, ContinuationError, ContinuationOptions, Family,
+    Linearization, Sensitivity, Solution, SolverOptions, StepScale,
 };
 
 /// Options of a solve.
@@ -254,15 +255,7 @@ impl Equilibrium {
     /// `dZ/d𝒫` of the reported discrete solution (one factorization and solve).
     fn pressure_sensitivity(&self) -> Result<turgor_bvp::Sensitivity, Error> {
         let mut lin = Linearization::new(&self.model, &self.solution).map_err(|cause| {
-            Error::Convergence(ConvergenceError {
-                what: "pressure 𝒫",
-                reached: self.pressure_hat,
-                target: self.pressure_hat,
-                step: 0.0,
-                residual: self.solution.max_residual,
-                cause: cause.to_string(),
-                suggestion: "the state is singular (a fold?)".into(),
-            })
+            singular_state(self.pressure_hat, self.solution.max_residual, cause)
         })?;
         Ok(lin.sensitivity(
             &self.model,
@@ -314,6 +307,133 @@ impl Family for LoadFamily {
     }
 }
 
+/// Pressure continuation of a mirror-symmetric cell on its top wall ([`crate::symmetric`]).
+struct HalfPressureFamily {
+    base: CellModel,
+}
+
+impl Family for HalfPressureFamily {
+    type Problem = HalfCellModel;
+    type Derivative = HalfDerivative;
+    fn problem(&self, lambda: f64) -> HalfCellModel {
+        HalfCellModel::new(self.base.with_pressure(lambda))
+    }
+    fn derivative(&self, lambda: f64) -> HalfDerivative {
+        HalfDerivative {
+            model: self.problem(lambda),
+            datum: Datum::Pressure,
+        }
+    }
+}
+
+/// The discrete problem a state is solved on: the whole cell, or the top wall of a
+/// mirror-symmetric cell at `μ = 0` (the same discrete solution, [`crate::symmetric`]).
+trait Discretization {
+    type Problem: BvpProblem;
+    /// The problem.
+    fn problem(&self) -> &Self::Problem;
+    /// The full (two-wall) solution of one of its solutions.
+    fn full_solution(&self, sol: &Solution) -> Solution;
+    /// The moduli at `μ = 0` of a solution `sol` (its full solution: `full`), with `sol`'s
+    /// factored Newton matrix.
+    fn moduli(
+        &self,
+        sol: &Solution,
+        full: &Solution,
+        lin: &mut Linearization,
+    ) -> Result<Moduli, Error>;
+}
+
+/// The whole cell.
+struct WholeCell(CellModel);
+
+impl Discretization for WholeCell {
+    type Problem = CellModel;
+    fn problem(&self) -> &CellModel {
+        &self.0
+    }
+    fn full_solution(&self, sol: &Solution) -> Solution {
+        sol.clone()
+    }
+    fn moduli(
+        &self,
+        sol: &Solution,
+        _full: &Solution,
+        lin: &mut Linearization,
+    ) -> Result<Moduli, Error> {
+        let model = &self.0;
+        let mut sens = |datum| {
+            lin.sensitivity(
+                model,
+                &ModelDerivative {
+                    model: *model,
+                    datum,
+                },
+            )
+        };
+        let dm = sens(Datum::Moment);
+        let dp = sens(Datum::Pressure);
+        let dt = sens(Datum::Tension);
+        Ok(Moduli::new(
+            model,
+            sol,
+            kappa_rate(&sol.p, &dm.dp),
+            &dp,
+            dt.dp[W],
+        ))
+    }
+}
+
+/// The top wall of a mirror-symmetric cell at `μ = 0`.
+struct MirroredCell(HalfCellModel);
+
+impl Discretization for MirroredCell {
+    type Problem = HalfCellModel;
+    fn problem(&self) -> &HalfCellModel {
+        &self.0
+    }
+    fn full_solution(&self, sol: &Solution) -> Solution {
+        mirror(sol)
+    }
+    fn moduli(
+        &self,
+        sol: &Solution,
+        full: &Solution,
+        lin: &mut Linearization,
+    ) -> Result<Moduli, Error> {
+        let half = &self.0;
+        let mut sens = |datum| {
+            lin.sensitivity(
+                half,
+                &HalfDerivative {
+                    model: *half,
+                    datum,
+                },
+            )
+        };
+        let dp = mirror_sensitivity(&sens(Datum::Pressure));
+        let dt = mirror_sensitivity(&sens(Datum::Tension));
+        // The moment response is antisymmetric: only φ moves at first order (δw = δt = 0).
+        let dphi = MomentResponse::new(half, sol)
+            .dphi_dmu()
+            .map_err(|cause| singular_state(half.full.pressure, full.max_residual, cause))?;
+        let dkappa = kappa_rate(&full.p, &[0.0, dphi, 0.0]);
+        Ok(Moduli::new(&half.full, full, dkappa, &dp, dt.dp[W]))
+    }
+}
+
+fn singular_state(pressure: f64, residual: f64, cause: turgor_bvp::BvpError) -> Error {
+    Error::Convergence(ConvergenceError {
+        what: "pressure 𝒫",
+        reached: pressure,
+        target: pressure,
+        step: 0.0,
+        residual,
+        cause: cause.to_string(),
+        suggestion: "the state is singular (a fold?)".into(),
+    })
+}
+
 /// The effective moduli of a converged solution at `μ = 0`, dimensionless (lengths over `L̄`,
 /// forces over `Ȳ`), all from one factored Newton matrix (implicit-function theorem):
 ///
@@ -328,25 +448,22 @@ struct Moduli {
     y_eff: f64,
 }
 
-fn moduli(model: &CellModel, sol: &Solution, lin: &mut Linearization) -> Moduli {
-    let mut sens = |datum| {
-        lin.sensitivity(
-            model,
-            &ModelDerivative {
-                model: *model,
-                datum,
-            },
-        )
-    };
-    let dm = sens(Datum::Moment);
-    let dp = sens(Datum::Pressure);
-    let dt = sens(Datum::Tension);
-    let (w, dkappa) = (sol.p[W], kappa_rate(&sol.p, &dm.dp));
-    let area = scalars(model, sol).area;
-    Moduli {
-        b: 1.0 / dkappa,
-        k2d: area / area_rate(model, sol, &dp),
-        y_eff: w / dt.dp[W],
+impl Moduli {
+    /// From the exact derivatives of the full solution `sol`: `dκ_eff/dμ`, `dZ/dp` and
+    /// `dw/dτ`.
+    fn new(
+        model: &CellModel,
+        sol: &Solution,
+        dkappa_dmu: f64,
+        dp: &Sensitivity,
+        dw_dtau: f64,
+    ) -> Self {
+        let area = scalars(model, sol).area;
+        Moduli {
+            b: 1.0 / dkappa_dmu,
+            k2d: area / area_rate(model, sol, dp),
+            y_eff: sol.p[W] / dw_dtau,
+        }
     }
 }
 
@@ -354,8 +471,8 @@ fn moduli(model: &CellModel, sol: &Solution, lin: &mut Linearization) -> Moduli 
 /// quadrature of [`scalars`]: `A = 2[w t cos φ/2 + Σ h/6 (g_i + 4 g_m + g_{i+1})]`,
 /// `g = X₋ z₋' − X₊ z₊'`) differentiated exactly by the chain rule, including the midpoint
 /// stages `y_m = (y_i + y_{i+1})/2 − h/8 (f_{i+1} − f_i)` and `f = f(s, y, p; 𝒫)`.
-fn area_rate(model: &CellModel, sol: &Solution, d: &turgor_bvp::Sensitivity) -> f64 {
-    use turgor_bvp::{BvpProblem, DataDerivative};
+fn area_rate(model: &CellModel, sol: &Solution, d: &Sensitivity) -> f64 {
+    use turgor_bvp::DataDerivative;
     let n = sol.n;
     let k = sol.p.len();
     let (w, phi, t) = (sol.p[W], sol.p[PHI], sol.p[T]);
@@ -445,9 +562,10 @@ fn rel(a: f64, b: f64) -> f64 {
 /// Build the outputs from the adapted solution `coarse` (and its factored Newton matrix, if at
 /// hand): re-solve on the bisected mesh, report the bisected-mesh values with the Richardson
 /// error estimate.
-fn evaluate(
+fn evaluate<D: Discretization>(
     cell: &Cell,
     model: &CellModel,
+    disc: &D,
     coarse: &Solution,
     coarse_lin: Option<&mut Linearization>,
     opts: &SolveOptions,
@@ -463,23 +581,24 @@ fn evaluate(
             suggestion: "tighten --tol so that the adapted mesh resolves the solution".into(),
         })
     };
-    // Scalars and (at μ = 0) the bending stiffness of one discrete solution.
+    // Scalars and (at μ = 0) the moduli of one discrete solution.
     let measure = |sol: &Solution,
                    lin: Option<&mut Linearization>|
      -> Result<(Scalars, Option<Moduli>), Error> {
+        let full = disc.full_solution(sol);
         let m = if model.moment == 0.0 {
             Some(match lin {
-                Some(lin) => moduli(model, sol, lin),
-                None => moduli(
-                    model,
+                Some(lin) => disc.moduli(sol, &full, lin)?,
+                None => disc.moduli(
                     sol,
-                    &mut Linearization::new(model, sol).map_err(fail)?,
-                ),
+                    &full,
+                    &mut Linearization::new(disc.problem(), sol).map_err(fail)?,
+                )?,
             })
         } else {
             None
         };
-        Ok((scalars(model, sol), m))
+        Ok((scalars(model, &full), m))
     };
     let a = model.lateral_length;
     let difference = |(sc, mc): &(Scalars, Option<Moduli>),
@@ -511,7 +630,7 @@ fn evaluate(
     let mut coarse_out = measure(&coarse_sol, coarse_lin)?;
     let (fine, fine_out, error_estimate) = loop {
         let fine = solve_fixed_mesh(
-            model,
+            disc.problem(),
             coarse_sol.resample(coarse_sol.bisected_mesh()),
             &opts.solver(),
         )
@@ -525,6 +644,7 @@ fn evaluate(
         coarse_out = fine_out;
     };
     let (sf, mf) = fine_out;
+    let fine = disc.full_solution(&fine);
 
     let lref = cell.mean_length();
     let yref = cell.mean_stretching_modulus();
@@ -708,6 +828,18 @@ pub fn sweep_pressures(
     pressures: &[f64],
     moment: f64,
     opts: &SolveOptions,
+    on_row: impl FnMut(Equilibrium) -> Result<(), Error>,
+) -> Result<(), Error> {
+    sweep(cell, pressures, moment, opts, true, on_row)
+}
+
+/// [`sweep_pressures`], with the mirror-symmetry reduction (`reduce`) optional (for tests).
+fn sweep(
+    cell: &Cell,
+    pressures: &[f64],
+    moment: f64,
+    opts: &SolveOptions,
+    reduce: bool,
     mut on_row: impl FnMut(Equilibrium) -> Result<(), Error>,
 ) -> Result<(), Error> {
     cell.validate()?;
@@ -725,37 +857,87 @@ pub fn sweep_pressures(
     let (model0, flaccid) = flaccid_solution(cell, opts)?;
     let moment_hat = moment / (cell.mean_stretching_modulus() * cell.mean_length());
     let targets: Vec<f64> = pressures.iter().map(|&p| cell.pressure_hat(p)).collect();
-    let mut emit =
-        |model: &CellModel, sol: &Solution, lin: Option<&mut Linearization>| -> Result<(), Error> {
-            if moment_hat == 0.0 {
-                on_row(evaluate(cell, model, sol, lin, opts)?)
-            } else {
-                let (m, s) = apply_moment(model, sol, moment_hat, opts)?;
-                on_row(evaluate(cell, &m, &s, None, opts)?)
-            }
-        };
+    // Mirror-symmetric cells are continued in pressure on their top wall alone
+    // (`crate::symmetric`); a moment, if any, is then applied to the whole cell.
+    let emit = |model: &CellModel, sol: &Solution, lin: Option<&mut Linearization>, half: bool| {
+        if moment_hat != 0.0 {
+            let full = if half { mirror(sol) } else { sol.clone() };
+            let (m, s) = apply_moment(model, &full, moment_hat, opts)?;
+            evaluate(cell, &m, &WholeCell(m), &s, None, opts)
+        } else if half {
+            evaluate(
+                cell,
+                model,
+                &MirroredCell(HalfCellModel::new(*model)),
+                sol,
+                lin,
+                opts,
+            )
+        } else {
+            evaluate(cell, model, &WholeCell(*model), sol, lin, opts)
+        }
+    };
     // Leading zero pressures are the flaccid state itself.
     let zeros = targets.iter().take_while(|&&p| p == 0.0).count();
-    for _ in 0..zeros {
-        emit(&model0, &flaccid, None)?;
+    let rest = &targets[zeros..];
+    let failed = |e| convergence_error(e, Datum::Pressure).unwrap_or_else(|c| c);
+    if reduce && cell.top == cell.bottom {
+        let half_model = HalfCellModel::new(model0);
+        let start = half_solution(&half_model, &flaccid, opts)?;
+        for _ in 0..zeros {
+            on_row(emit(&model0, &start, None, true)?)?;
+        }
+        if !rest.is_empty() {
+            let family = HalfPressureFamily { base: model0 };
+            continuation(
+                &family,
+                start,
+                0.0,
+                rest,
+                &pressure_options(opts),
+                |_, _, sol, problem, lin| on_row(emit(&problem.full, sol, Some(lin), true)?),
+            )
+            .map_err(failed)?;
+        }
+    } else {
+        for _ in 0..zeros {
+            on_row(emit(&model0, &flaccid, None, false)?)?;
+        }
+        if !rest.is_empty() {
+            let family = LoadFamily {
+                base: model0,
+                datum: Datum::Pressure,
+            };
+            continuation(
+                &family,
+                flaccid,
+                0.0,
+                rest,
+                &pressure_options(opts),
+                |_, _, sol, problem, lin| on_row(emit(problem, sol, Some(lin), false)?),
+            )
+            .map_err(failed)?;
+        }
     }
-    if zeros == targets.len() {
-        return Ok(());
-    }
-    let family = LoadFamily {
-        base: model0,
-        datum: Datum::Pressure,
-    };
-    continuation(
-        &family,
-        flaccid,
-        0.0,
-        &targets[zeros..],
-        &pressure_options(opts),
-        |_, _, sol, problem, lin| emit(problem, sol, Some(lin)),
-    )
-    .map_err(|e| convergence_error(e, Datum::Pressure).unwrap_or_else(|c| c))?;
     Ok(())
+}
+
+/// The top-wall solution of a mirror-symmetric cell's converged full solution `full`, solved
+/// again on the half model (on the same mesh: the same discrete solution up to round-off).
+fn half_solution(
+    half: &HalfCellModel,
+    full: &Solution,
+    opts: &SolveOptions,
+) -> Result<Solution, Error> {
+    let y: Vec<f64> = full
+        .y
+        .chunks_exact(8)
+        .flat_map(|c| c[..4].to_vec())
+        .collect();
+    let guess = Solution::guess(full.x.clone(), y, vec![full.p[W], full.p[T]], 4)
+        .map_err(|cause| singular_state(0.0, full.max_residual, cause))?;
+    turgor_bvp::solve(half, guess, &opts.solver())
+        .map_err(|cause| singular_state(0.0, full.max_residual, cause))
 }
 
 /// The small-pressure expansion of a cell about its flaccid state: `q(p) ≈ q₀ + p q₁` for the
@@ -806,6 +988,109 @@ mod tests {
 
     fn rel(a: f64, b: f64) -> f64 {
         (a / b - 1.0).abs()
+    }
+
+    fn sweep_rows(cell: &Cell, pressures: &[f64], moment: f64, reduce: bool) -> Vec<Equilibrium> {
+        let mut rows = vec![];
+        sweep(
+            cell,
+            pressures,
+            moment,
+            &SolveOptions::default(),
+            reduce,
+            |eq| {
+                rows.push(eq);
+                Ok(())
+            },
+        )
+        .unwrap();
+        rows
+    }
+
+    #[test]
+    fn mirror_reduction_gives_the_whole_cell_solution() {
+        // Symmetric cells solved on the top wall alone (crate::symmetric) against the whole
+        // cell: the same discrete problem, so the outputs agree within the two error
+        // estimates (the meshes differ: the residual norm of the whole cell counts both walls).
+        let pressures = [0.0, 1e-4, 0.01, 0.3, 1.0];
+        let mut lateral_differs = Cell::symmetric(1.0, 1e-5, 0.2).unwrap();
+        lateral_differs.lateral.youngs_modulus *= 3.0;
+        for (cell, moment) in [
+            (Cell::symmetric(0.5, 1e-4, FRAC_PI_4).unwrap(), 0.0),
+            (Cell::symmetric(2.0, 1e-7, 1.3).unwrap(), 0.0),
+            (lateral_differs, 0.0),
+            (Cell::symmetric(0.5, 1e-3, 0.9).unwrap(), 1e-4),
+        ] {
+            let half = sweep_rows(&cell, &pressures, moment, true);
+            let whole = sweep_rows(&cell, &pressures, moment, false);
+            for (h, w) in half.iter().zip(&whole) {
+                let tol = h.error_estimate + w.error_estimate + 1e-12;
+                let rec = |e: &Equilibrium| e.record();
+                for ((key, a), (_, b)) in rec(h).into_iter().zip(rec(w)) {
+                    if let (Some(a), Some(b)) = (a, b) {
+                        if ["error_estimate", "nodes"].contains(&key) {
+                            continue;
+                        }
+                        let scale = if [
+                            "phi",
+                            "kappa_eff_hat",
+                            "kappa_eff",
+                            "strain_max",
+                            "moment",
+                            "mu",
+                        ]
+                        .contains(&key)
+                        {
+                            1.0
+                        } else {
+                            b.abs().max(1e-300)
+                        };
+                        assert!(
+                            (a - b).abs() <= tol * scale * 2.0 + 1e-13,
+                            "{key}: {a} vs {b} (tol {tol}) at 𝒫 = {}",
+                            h.pressure_hat
+                        );
+                    }
+                }
+                assert!(h.phi.abs() < 1e-13 || moment != 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn moment_response_is_the_exact_discrete_derivative() {
+        // B_eff from the antisymmetric top-wall problem equals B_eff from the whole cell's
+        // linearization at the same (mirrored) discrete solution, to round-off.
+        for (a, b, theta, p) in [
+            (0.5, 1e-4, FRAC_PI_4, 0.1),
+            (1.0, 1e-6, 0.3, 1e-3),
+            (0.5, 1e-4, FRAC_PI_2, 0.0),
+        ] {
+            let cell = Cell::symmetric(a, b, theta).unwrap();
+            let eq = solve(
+                &cell,
+                &Load {
+                    pressure: p,
+                    moment: 0.0,
+                },
+                &SolveOptions::default(),
+            )
+            .unwrap();
+            let model = eq.model;
+            let mut lin = Linearization::new(&model, &eq.solution).unwrap();
+            let whole = WholeCell(model)
+                .moduli(&eq.solution, &eq.solution, &mut lin)
+                .unwrap();
+            assert!(
+                rel(
+                    eq.b_eff.unwrap()
+                        / (cell.mean_stretching_modulus() * cell.mean_length().powi(2)),
+                    whole.b
+                ) < 1e-10
+            );
+            assert!(rel(eq.k2d_hat.unwrap(), whole.k2d) < 1e-10);
+            assert!(rel(eq.y_eff_hat.unwrap(), whole.y_eff) < 1e-10);
+        }
     }
 
     #[test]

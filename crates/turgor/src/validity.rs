@@ -42,6 +42,12 @@ impl fmt::Display for Warning {
 }
 
 fn segments_cross(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> bool {
+    // Proper crossings need overlapping bounding boxes (a cheap rejection of most pairs).
+    for k in 0..2 {
+        if a[k].max(b[k]) < c[k].min(d[k]) || c[k].max(d[k]) < a[k].min(b[k]) {
+            return false;
+        }
+    }
     let orient = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| {
         (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
     };
@@ -89,27 +95,39 @@ pub fn warnings(eq: &Equilibrium) -> Vec<Warning> {
 pub fn crossing(shape: &Shape) -> Option<Warning> {
     let pts = outline(shape, 200);
     let n = pts.len();
-    let mut found = None;
-    'outer: for i in 0..n {
-        let (a, ta) = pts[i];
-        let (b, _) = pts[(i + 1) % n];
-        for j in i + 2..n {
-            if i == 0 && j == n - 1 {
-                continue; // adjacent through the closing edge
+    let seg = |i: usize| (pts[i].0, pts[(i + 1) % n].0);
+    // Sweep in x: only segments whose x-ranges overlap can cross (the walls are nearly
+    // x-monotone, so this is ~O(n log n) instead of testing all n² pairs). Of all crossing
+    // pairs, the first in outline order decides the kind.
+    let xmin = |i: usize| seg(i).0[0].min(seg(i).1[0]);
+    let xmax = |i: usize| seg(i).0[0].max(seg(i).1[0]);
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| xmin(a).total_cmp(&xmin(b)));
+    let mut first: Option<(usize, usize)> = None;
+    for (k, &i) in order.iter().enumerate() {
+        let end = xmax(i);
+        for &j in &order[k + 1..] {
+            if xmin(j) > end {
+                break;
             }
-            let (c, tc) = pts[j];
-            let (d, _) = pts[(j + 1) % n];
+            let (lo, hi) = (i.min(j), i.max(j));
+            let adjacent = hi == lo + 1 || (lo == 0 && hi == n - 1);
+            if adjacent || first.is_some_and(|f| f <= (lo, hi)) {
+                continue;
+            }
+            let ((a, b), (c, d)) = (seg(lo), seg(hi));
             if segments_cross(a, b, c, d) {
-                found = Some(if ta != tc {
-                    Warning::WallsCross
-                } else {
-                    Warning::SelfIntersection
-                });
-                break 'outer;
+                first = Some((lo, hi));
             }
         }
     }
-    found
+    first.map(|(i, j)| {
+        if pts[i].1 != pts[j].1 {
+            Warning::WallsCross
+        } else {
+            Warning::SelfIntersection
+        }
+    })
 }
 
 #[cfg(test)]
@@ -177,5 +195,56 @@ mod tests {
         shape.top.x.swap(i + 4, i + 8);
         shape.top.z.swap(i + 4, i + 8);
         assert_eq!(crossing(&shape), Some(Warning::SelfIntersection));
+    }
+
+    #[test]
+    fn sweep_finds_the_same_crossing_as_all_pairs() {
+        // The x-sweep against the plain all-pairs test, on outlines with random kinks.
+        let cell = Cell::symmetric(0.5, 1e-4, 0.7).unwrap();
+        let eq = solve(&cell, &Load::default(), &SolveOptions::default()).unwrap();
+        let all_pairs = |shape: &Shape| {
+            let pts = outline(shape, 200);
+            let n = pts.len();
+            for i in 0..n {
+                for j in i + 2..n {
+                    if i == 0 && j == n - 1 {
+                        continue;
+                    }
+                    if segments_cross(pts[i].0, pts[(i + 1) % n].0, pts[j].0, pts[(j + 1) % n].0) {
+                        return Some(if pts[i].1 != pts[j].1 {
+                            Warning::WallsCross
+                        } else {
+                            Warning::SelfIntersection
+                        });
+                    }
+                }
+            }
+            None
+        };
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut kinds = std::collections::HashSet::new();
+        for _ in 0..200 {
+            let mut shape = eq.shape();
+            for _ in 0..3 {
+                let wall = if rnd() < 0.5 {
+                    &mut shape.top
+                } else {
+                    &mut shape.bottom
+                };
+                let k = ((rnd() * wall.z.len() as f64) as usize).min(wall.z.len() - 1) & !3;
+                wall.z[k] += (rnd() - 0.5) * 0.6;
+                wall.x[k] += (rnd() - 0.5) * 0.2;
+            }
+            let expect = all_pairs(&shape);
+            kinds.insert(format!("{expect:?}"));
+            assert_eq!(crossing(&shape), expect);
+        }
+        assert!(kinds.len() == 3, "{kinds:?}");
     }
 }

@@ -1,0 +1,395 @@
+//! Mirror-symmetric cells without a moment: one surface wall instead of two.
+//!
+//! When the top and bottom walls are equal and `μ = 0`, the equilibrium is mirror symmetric
+//! about the cell's mid-plane (paper §II: `φ = 0` for the symmetric cell): the bottom wall is
+//! the reflection `(x, z, θ, m)₋ = (x, −z, −θ, −m)₊` of the top wall and `φ = 0`. The
+//! discrete collocation solution of the full problem ([`CellModel`]) has the same symmetry
+//! (the two walls' equations are mapped onto each other row by row), so it is found exactly by
+//! solving the top wall alone, [`HalfCellModel`]: 4 states, parameters `[w, t]`, boundary rows
+//! `x = z = 0`, `θ = π/2 − Θ` at the clamp and `θ = 0`, `x = w/2`, the lateral Hooke law at
+//! the midpoint. Its Newton matrix has blocks of 6 instead of 11.
+//!
+//! The derivatives of the full discrete solution split the same way: pressure and tension
+//! perturbations are symmetric (the half model's own sensitivities), a moment perturbation is
+//! antisymmetric, `δy₋ = −(reflection of δy₊)`, `δw = δt = 0`, and leaves a linear BVP for
+//! the top wall's `δy` and `δφ` alone, [`MomentResponse`] (rows: the linearised top-wall
+//! equations, `δx = δz = 0`, `δθ = δφ` at the clamp, `δθ = 0`, `δx = (t/2) δφ` at the
+//! midpoint; the lateral Hooke row is identically satisfied at `φ = μ = 0`). Lobatto IIIA
+//! collocation of this linearised BVP on the same mesh, with the base state taken from the
+//! discrete solution at the nodes and the interval midpoints, is the linearisation of the
+//! discrete equations, so `dφ/dμ` — and `B_eff` — is the full model's exact discrete
+//! derivative (checked against the full model's linearization in the tests).
+
+use crate::model::{wall_data_derivative, wall_jacobian, wall_rhs, CellModel, Datum, PHI, T, W};
+use turgor_bvp::{BvpProblem, DataDerivative, Solution};
+
+/// Index of `w` in the half model's parameters `[w, t]`.
+const HW: usize = 0;
+/// Index of `t`.
+const HT: usize = 1;
+
+/// The top wall of a mirror-symmetric cell at `μ = 0` (see the module documentation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HalfCellModel {
+    /// The full model (its top wall, pressure, lateral wall and applied tension are used; its
+    /// moment must be zero).
+    pub full: CellModel,
+}
+
+impl HalfCellModel {
+    /// The half model of a full model with equal walls and no moment.
+    pub fn new(full: CellModel) -> Self {
+        debug_assert!(full.moment == 0.0 && full.walls[0].half_length == full.walls[1].half_length);
+        Self { full }
+    }
+
+    fn full_params(p: &[f64]) -> [f64; 3] {
+        [p[HW], 0.0, p[HT]]
+    }
+}
+
+impl BvpProblem for HalfCellModel {
+    fn n_states(&self) -> usize {
+        4
+    }
+    fn n_params(&self) -> usize {
+        2
+    }
+    fn n_left(&self) -> usize {
+        3
+    }
+
+    fn rhs(&self, _s: f64, y: &[f64], p: &[f64], f: &mut [f64]) {
+        let forces = self.full.forces(&Self::full_params(p));
+        wall_rhs(
+            &self.full.walls[0],
+            self.full.pressure,
+            forces.t[0],
+            forces.n[0],
+            y,
+            f,
+        );
+    }
+
+    fn rhs_jacobian(&self, _s: f64, y: &[f64], p: &[f64], dfdy: &mut [f64], dfdp: &mut [f64]) {
+        let m = &self.full;
+        let forces = m.forces(&Self::full_params(p));
+        let (d_t, d_n, _) = wall_jacobian(
+            &m.walls[0],
+            m.pressure,
+            forces.t[0],
+            forces.n[0],
+            y,
+            dfdy,
+            4,
+            0,
+        );
+        for r in 0..4 {
+            for (j, full) in [(HW, W), (HT, T)] {
+                dfdp[r * 2 + j] = d_t[r] * forces.dt[0][full] + d_n[r] * forces.dn[0][full];
+            }
+        }
+    }
+
+    fn bc_left(&self, ya: &[f64], _p: &[f64], g: &mut [f64]) {
+        g[0] = ya[0];
+        g[1] = ya[1];
+        g[2] = ya[2] - self.full.walls[0].clamp_inclination();
+    }
+
+    fn bc_left_jacobian(&self, _ya: &[f64], _p: &[f64], dgdy: &mut [f64], _dgdp: &mut [f64]) {
+        for j in 0..3 {
+            dgdy[j * 4 + j] = 1.0;
+        }
+    }
+
+    fn bc_right(&self, yb: &[f64], p: &[f64], g: &mut [f64]) {
+        let m = &self.full;
+        g[0] = yb[2];
+        g[1] = yb[0] - p[HW] / 2.0;
+        let tension = m.lateral_tension(&Self::full_params(p));
+        g[2] = p[HT] - m.lateral_length * (1.0 + tension / m.lateral_stretching);
+    }
+
+    fn bc_right_jacobian(&self, _yb: &[f64], _p: &[f64], dgdy: &mut [f64], dgdp: &mut [f64]) {
+        let m = &self.full;
+        dgdy[2] = 1.0;
+        dgdy[4] = 1.0;
+        dgdp[2 + HW] = -0.5;
+        // T̃ = p w / 2 at φ = μ = 0.
+        dgdp[4 + HW] = -m.lateral_length / m.lateral_stretching * m.pressure / 2.0;
+        dgdp[4 + HT] = 1.0;
+    }
+}
+
+/// `∂(half problem)/∂(pressure or tension)` (symmetric data).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HalfDerivative {
+    /// The half model.
+    pub model: HalfCellModel,
+    /// [`Datum::Pressure`] or [`Datum::Tension`].
+    pub datum: Datum,
+}
+
+impl DataDerivative for HalfDerivative {
+    fn rhs_dq(&self, _s: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
+        let m = &self.model.full;
+        let forces = m.forces(&HalfCellModel::full_params(p));
+        wall_data_derivative(m, self.datum, &forces, 0, y, out);
+    }
+    fn bc_left_dq(&self, _ya: &[f64], _p: &[f64], _out: &mut [f64]) {}
+    fn bc_right_dq(&self, _yb: &[f64], p: &[f64], out: &mut [f64]) {
+        let m = &self.model.full;
+        if self.datum == Datum::Pressure {
+            out[2] = -m.lateral_length / m.lateral_stretching * p[HW] / 2.0;
+        }
+    }
+}
+
+/// The full (two-wall) discrete solution of a half-model solution: the reflected bottom wall
+/// and `φ = 0` appended (states `[x, z, θ, m, x, −z, −θ, −m]`, parameters `[w, 0, t]`).
+pub fn mirror(half: &Solution) -> Solution {
+    let reflect = |v: &[f64]| -> Vec<f64> {
+        v.chunks_exact(4)
+            .flat_map(|c| [c[0], c[1], c[2], c[3], c[0], -c[1], -c[2], -c[3]])
+            .collect()
+    };
+    Solution {
+        x: half.x.clone(),
+        y: reflect(&half.y),
+        p: HalfCellModel::full_params(&half.p).to_vec(),
+        f: reflect(&half.f),
+        n: 8,
+        max_residual: half.max_residual,
+        newton_iterations: half.newton_iterations,
+    }
+}
+
+/// A symmetric sensitivity of the half model as a sensitivity of the full discrete solution.
+pub fn mirror_sensitivity(d: &turgor_bvp::Sensitivity) -> turgor_bvp::Sensitivity {
+    turgor_bvp::Sensitivity {
+        dy: d
+            .dy
+            .chunks_exact(4)
+            .flat_map(|c| [c[0], c[1], c[2], c[3], c[0], -c[1], -c[2], -c[3]])
+            .collect(),
+        dp: HalfCellModel::full_params(&d.dp).to_vec(),
+    }
+}
+
+/// The antisymmetric response of a symmetric state to a moment: the linear BVP for the top
+/// wall's `δy = dy₊/dμ` and `δφ = dφ/dμ` (module documentation), as the homogeneous problem
+/// (this `BvpProblem`) plus the moment's forcing. Solved on the base solution's mesh, it gives
+/// the full model's exact discrete `dφ/dμ`.
+pub struct MomentResponse<'a> {
+    full: CellModel,
+    base: &'a Solution,
+    /// The linearisation at the collocation points: node `i` at `2i`, the midpoint of
+    /// interval `i` at `2i + 1`.
+    table: Vec<Linearised>,
+}
+
+/// `(J, ∂f/∂φ, ∂f/∂μ)` of the top wall at one base point.
+type Linearised = ([f64; 16], [f64; 4], [f64; 4]);
+
+impl<'a> MomentResponse<'a> {
+    /// The response about the half-model solution `base` of `model`.
+    pub fn new(model: &HalfCellModel, base: &'a Solution) -> Self {
+        let mut r = Self {
+            full: model.full,
+            base,
+            table: Vec::with_capacity(2 * base.nodes()),
+        };
+        let (x, y, f) = (&base.x, &base.y, &base.f);
+        let mut ym = [0.0; 4];
+        for i in 0..base.nodes() {
+            r.table.push(r.linearise(&y[4 * i..4 * i + 4]));
+            if i + 1 < base.nodes() {
+                // The Lobatto IIIA stage value at the midpoint (collocation::residual).
+                let h = x[i + 1] - x[i];
+                for c in 0..4 {
+                    let (a, b) = (4 * i + c, 4 * (i + 1) + c);
+                    ym[c] = 0.5 * (y[a] + y[b]) - 0.125 * h * (f[b] - f[a]);
+                }
+                r.table.push(r.linearise(&ym));
+            }
+        }
+        r
+    }
+
+    /// `dφ/dμ` (dimensionless: per unit `μ/(Ȳ L̄)`), solving the linear BVP on the base mesh.
+    pub fn dphi_dmu(&self) -> Result<f64, turgor_bvp::BvpError> {
+        // The BVP is linear, `F(Z) = J Z + μ ∂F/∂μ` with this problem's (homogeneous) `J`:
+        // its solution at unit moment is the sensitivity `−J⁻¹ ∂F/∂μ` about `Z = 0`, one
+        // factorization and one solve on the base mesh (no Newton iteration, no residual
+        // control: the mesh is the base solution's, on which the discrete derivative is
+        // defined).
+        let nodes = self.base.nodes();
+        let zero = Solution::guess(self.base.x.clone(), vec![0.0; 4 * nodes], vec![0.0], 4)?;
+        let mut lin = turgor_bvp::Linearization::new(self, &zero)?;
+        Ok(lin.sensitivity(self, &MomentForcing(self)).dp[0])
+    }
+
+    /// `(J, ∂f/∂φ, ∂f/∂μ)` at `s`: from the table at the collocation points, else at the base
+    /// solution's cubic Hermite interpolant (which equals the stage values there).
+    fn linearisation(&self, s: f64) -> Linearised {
+        let x = &self.base.x;
+        let i = x.partition_point(|v| *v < s);
+        if i < x.len() && x[i] == s {
+            return self.table[2 * i];
+        }
+        if i > 0 && i < x.len() && x[i - 1] + 0.5 * (x[i] - x[i - 1]) == s {
+            return self.table[2 * i - 1];
+        }
+        let yb = self.base.eval(s);
+        self.linearise(&yb)
+    }
+
+    /// `(J, ∂f/∂φ, ∂f/∂μ)` of the top wall at the base state `yb`.
+    fn linearise(&self, yb: &[f64]) -> Linearised {
+        let m = &self.full;
+        let p = HalfCellModel::full_params(&self.base.p);
+        let forces = m.forces(&p);
+        let mut j = [0.0; 16];
+        let (d_t, d_n, _) = wall_jacobian(
+            &m.walls[0],
+            m.pressure,
+            forces.t[0],
+            forces.n[0],
+            yb,
+            &mut j,
+            4,
+            0,
+        );
+        let mut jphi = [0.0; 4];
+        for r in 0..4 {
+            jphi[r] = d_t[r] * forces.dt[0][PHI] + d_n[r] * forces.dn[0][PHI];
+        }
+        let mut fmu = [0.0; 4];
+        wall_data_derivative(m, Datum::Moment, &forces, 0, yb, &mut fmu);
+        (j, jphi, fmu)
+    }
+}
+
+impl BvpProblem for MomentResponse<'_> {
+    fn n_states(&self) -> usize {
+        4
+    }
+    fn n_params(&self) -> usize {
+        1
+    }
+    fn n_left(&self) -> usize {
+        3
+    }
+
+    fn rhs(&self, s: f64, y: &[f64], p: &[f64], f: &mut [f64]) {
+        let (j, jphi, _) = self.linearisation(s);
+        for r in 0..4 {
+            f[r] = (0..4).map(|c| j[r * 4 + c] * y[c]).sum::<f64>() + jphi[r] * p[0];
+        }
+    }
+
+    fn rhs_jacobian(&self, s: f64, _y: &[f64], _p: &[f64], dfdy: &mut [f64], dfdp: &mut [f64]) {
+        let (j, jphi, _) = self.linearisation(s);
+        dfdy.copy_from_slice(&j);
+        dfdp.copy_from_slice(&jphi);
+    }
+
+    fn bc_left(&self, ya: &[f64], p: &[f64], g: &mut [f64]) {
+        g[0] = ya[0];
+        g[1] = ya[1];
+        g[2] = ya[2] - p[0];
+    }
+
+    fn bc_left_jacobian(&self, _ya: &[f64], _p: &[f64], dgdy: &mut [f64], dgdp: &mut [f64]) {
+        for j in 0..3 {
+            dgdy[j * 4 + j] = 1.0;
+        }
+        dgdp[2] = -1.0;
+    }
+
+    fn bc_right(&self, yb: &[f64], p: &[f64], g: &mut [f64]) {
+        let t = self.base.p[HT];
+        g[0] = yb[2];
+        g[1] = yb[0] - t / 2.0 * p[0];
+    }
+
+    fn bc_right_jacobian(&self, _yb: &[f64], _p: &[f64], dgdy: &mut [f64], dgdp: &mut [f64]) {
+        dgdy[2] = 1.0;
+        dgdy[4] = 1.0;
+        dgdp[1] = -self.base.p[HT] / 2.0;
+    }
+}
+
+/// The moment's forcing `∂f/∂μ` of [`MomentResponse`] (its boundary rows do not involve `μ`).
+struct MomentForcing<'r, 'a>(&'r MomentResponse<'a>);
+
+impl DataDerivative for MomentForcing<'_, '_> {
+    fn rhs_dq(&self, s: f64, _y: &[f64], _p: &[f64], out: &mut [f64]) {
+        out.copy_from_slice(&self.0.linearisation(s).2);
+    }
+    fn bc_left_dq(&self, _ya: &[f64], _p: &[f64], _out: &mut [f64]) {}
+    fn bc_right_dq(&self, _yb: &[f64], _p: &[f64], _out: &mut [f64]) {}
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::walls::{Cell, Load};
+    use turgor_bvp::check_jacobians;
+
+    fn model() -> HalfCellModel {
+        let cell = Cell::symmetric(0.5, 1e-3, 0.7).unwrap();
+        let full = CellModel {
+            tension: 0.003,
+            ..CellModel::new(
+                &cell,
+                &Load {
+                    pressure: 0.05,
+                    moment: 0.0,
+                },
+            )
+        };
+        HalfCellModel::new(full)
+    }
+
+    #[test]
+    fn half_model_jacobians_match_finite_differences() {
+        let worst = check_jacobians(&model(), 0.3, &[0.1, 0.05, 0.7, -0.002], &[0.8, 0.55]);
+        assert!(worst < 1e-7, "{worst:e}");
+    }
+
+    #[test]
+    fn mirrored_states_satisfy_the_full_equations() {
+        // The full RHS at a mirrored point is the mirrored half RHS (the symmetry the module
+        // relies on), for the states and for both symmetric data.
+        let h = model();
+        let y = [0.1, 0.05, 0.7, -0.002];
+        let p = [0.8, 0.55];
+        let mut f = [0.0; 4];
+        h.rhs(0.3, &y, &p, &mut f);
+        let ym = mirror(&Solution::guess(vec![0.0, 1.0], [y, y].concat(), p.to_vec(), 4).unwrap());
+        let mut ff = [0.0; 8];
+        h.full.rhs(0.3, &ym.y[..8], &ym.p, &mut ff);
+        let expect = [f[0], f[1], f[2], f[3], f[0], -f[1], -f[2], -f[3]];
+        for r in 0..8 {
+            assert!((ff[r] - expect[r]).abs() < 1e-15, "row {r}");
+        }
+        for datum in [Datum::Pressure, Datum::Tension] {
+            let mut dh = [0.0; 4];
+            HalfDerivative { model: h, datum }.rhs_dq(0.3, &y, &p, &mut dh);
+            let mut df = [0.0; 8];
+            crate::model::ModelDerivative {
+                model: h.full,
+                datum,
+            }
+            .rhs_dq(0.3, &ym.y[..8], &ym.p, &mut df);
+            for r in 0..4 {
+                assert!(
+                    (df[r] - dh[r]).abs() < 1e-15
+                        && (df[4 + r] + dh[r] * if r == 0 { -1.0 } else { 1.0 }).abs() < 1e-15
+                );
+            }
+        }
+    }
+}
