@@ -162,11 +162,12 @@ fn eliminate_panel(
     ncols_elim: usize,
     piv: &mut [usize],
 ) -> Result<(), usize> {
+    let a = &mut a[..rows * width];
     for c in 0..ncols_elim {
         let mut best = c;
         let mut best_val = a[c * width + c].abs();
-        for r in c + 1..rows {
-            let v = a[r * width + c].abs();
+        for (r, row) in a.chunks_exact(width).enumerate().skip(c + 1) {
+            let v = row[c].abs();
             if v > best_val {
                 best = r;
                 best_val = v;
@@ -179,14 +180,13 @@ fn eliminate_panel(
         if best != c {
             // Swap only the active columns: multipliers of earlier columns stay where they
             // were computed, which is what the interleaved forward solve expects.
-            for j in c..width {
-                a.swap(c * width + j, best * width + j);
-            }
+            let (upper, lower) = a.split_at_mut(best * width);
+            upper[c * width + c..(c + 1) * width].swap_with_slice(&mut lower[c..width]);
         }
         let inv = 1.0 / a[c * width + c];
         let (head, tail) = a.split_at_mut((c + 1) * width);
-        let pivot_tail = &head[c * width + c + 1..(c + 1) * width];
-        for row in tail.chunks_exact_mut(width).take(rows - c - 1) {
+        let pivot_tail = &head[c * width + c + 1..];
+        for row in tail.chunks_exact_mut(width) {
             let l = row[c] * inv;
             row[c] = l;
             if l != 0.0 {

@@ -38,6 +38,47 @@ pub struct Workspace {
     tmp: Vec<f64>,
 }
 
+thread_local! {
+    /// Buffers of dropped workspaces, reused by the next ones on this thread: a sweep creates a
+    /// workspace per Newton solve and linearization, and allocating and zeroing them afresh
+    /// cost ~7 % of its time.
+    static POOL: std::cell::RefCell<Vec<Vec<f64>>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// Resize `v` to `len`, taking a pooled buffer if `v` has none. Entries kept from an earlier
+/// use are stale: every buffer of a [`Workspace`] is written before it is read.
+fn pooled(v: &mut Vec<f64>, len: usize) {
+    if v.capacity() == 0 {
+        if let Some(b) = POOL.with(|p| p.borrow_mut().pop()) {
+            *v = b;
+        }
+    }
+    v.resize(len, 0.0);
+}
+
+impl Drop for Workspace {
+    fn drop(&mut self) {
+        let bufs = [
+            &mut self.f,
+            &mut self.ymid,
+            &mut self.fmid,
+            &mut self.jy_node,
+            &mut self.jp_node,
+            &mut self.jy_mid,
+            &mut self.jp_mid,
+            &mut self.tmp,
+        ];
+        POOL.with(|p| {
+            let mut p = p.borrow_mut();
+            for v in bufs {
+                if v.capacity() > 0 && p.len() < 64 {
+                    p.push(std::mem::take(v));
+                }
+            }
+        });
+    }
+}
+
 impl Workspace {
     /// Give a Newton matrix back for reuse by the next [`jacobian`] on the same mesh.
     pub fn recycle(&mut self, a: AbdMatrix) {
@@ -45,14 +86,14 @@ impl Workspace {
     }
 
     fn ensure(&mut self, nodes: usize, n: usize, k: usize) {
-        self.f.resize(nodes * n, 0.0);
-        self.ymid.resize((nodes - 1) * n, 0.0);
-        self.fmid.resize((nodes - 1) * n, 0.0);
-        self.jy_node.resize(nodes * n * n, 0.0);
-        self.jp_node.resize(nodes * n * k, 0.0);
-        self.jy_mid.resize((nodes - 1) * n * n, 0.0);
-        self.jp_mid.resize((nodes - 1) * n * k, 0.0);
-        self.tmp.resize(4 * n * n.max(k).max(1), 0.0);
+        pooled(&mut self.f, nodes * n);
+        pooled(&mut self.ymid, (nodes - 1) * n);
+        pooled(&mut self.fmid, (nodes - 1) * n);
+        pooled(&mut self.jy_node, nodes * n * n);
+        pooled(&mut self.jp_node, nodes * n * k);
+        pooled(&mut self.jy_mid, (nodes - 1) * n * n);
+        pooled(&mut self.jp_mid, (nodes - 1) * n * k);
+        pooled(&mut self.tmp, 4 * n * n.max(k).max(1));
     }
 }
 

@@ -27,7 +27,8 @@ pub trait BvpProblem {
     /// Number of boundary-condition rows at the left end `a` (the other `n + k − n_left` are at `b`).
     fn n_left(&self) -> usize;
 
-    /// Right-hand side `f(s, y, p)`.
+    /// Right-hand side `f(s, y, p)`: must write all `n` entries of `f` (the buffer may hold
+    /// values from an earlier call).
     fn rhs(&self, s: f64, y: &[f64], p: &[f64], f: &mut [f64]);
     /// `∂f/∂y` (n×n) and `∂f/∂p` (n×k). Both buffers arrive zeroed.
     fn rhs_jacobian(&self, s: f64, y: &[f64], p: &[f64], dfdy: &mut [f64], dfdp: &mut [f64]);

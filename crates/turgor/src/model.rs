@@ -136,21 +136,49 @@ impl CellModel {
         self
     }
 
-    /// Forces from the closing relations (MODEL.md §3) at parameters `[w, φ, t]`.
+    /// The loads `(T_σ, N_σ)` of both walls from the closing relations (MODEL.md §3) at
+    /// parameters `[w, φ, t]` (without derivatives: what the RHS needs).
+    pub fn loads(&self, params: &[f64]) -> ([f64; 2], [f64; 2]) {
+        let (w, phi, t) = (params[W], params[PHI], params[T]);
+        let p = self.pressure;
+        let (sp, cp) = if phi == 0.0 {
+            (0.0, 1.0)
+        } else {
+            phi.sin_cos()
+        };
+        let mut tt = [0.0; 2];
+        let mut nn = [0.0; 2];
+        for (i, sigma) in [1.0, -1.0].into_iter().enumerate() {
+            // N_σ = σ p w/2 + p (t/2) sin φ
+            nn[i] = sigma * p * w / 2.0 + p * t / 2.0 * sp;
+            // T_σ = ½ [p t cos φ + τ + σ (2μ/t − p w sin φ)/cos φ]
+            let d = 2.0 * self.moment / t - p * w * sp;
+            tt[i] = 0.5 * (p * t * cp + self.tension + sigma * d / cp);
+        }
+        (tt, nn)
+    }
+
+    /// Forces from the closing relations (MODEL.md §3) at parameters `[w, φ, t]`, with their
+    /// derivatives.
     pub fn forces(&self, params: &[f64]) -> Forces {
         let (w, phi, t) = (params[W], params[PHI], params[T]);
         let p = self.pressure;
         let mu = self.moment;
-        let (sp, cp) = phi.sin_cos();
-        let mut f = Forces::default();
+        let (sp, cp) = if phi == 0.0 {
+            (0.0, 1.0)
+        } else {
+            phi.sin_cos()
+        };
+        let (tt, nn) = self.loads(params);
+        let mut f = Forces {
+            t: tt,
+            n: nn,
+            ..Forces::default()
+        };
         for (i, sigma) in [1.0, -1.0].into_iter().enumerate() {
-            // N_σ = σ p w/2 + p (t/2) sin φ
-            f.n[i] = sigma * p * w / 2.0 + p * t / 2.0 * sp;
             f.dn[i] = [sigma * p / 2.0, p * t / 2.0 * cp, p / 2.0 * sp];
             f.dn_dp[i] = sigma * w / 2.0 + t / 2.0 * sp;
-            // T_σ = ½ [p t cos φ + τ + σ (2μ/t − p w sin φ)/cos φ]
             let d = 2.0 * mu / t - p * w * sp;
-            f.t[i] = 0.5 * (p * t * cp + self.tension + sigma * d / cp);
             f.dt[i] = [
                 -0.5 * sigma * p * sp / cp,
                 0.5 * (-p * t * sp + sigma * (d * sp / (cp * cp) - p * w)),
@@ -308,9 +336,9 @@ impl BvpProblem for CellModel {
     }
 
     fn rhs(&self, _s: f64, y: &[f64], p: &[f64], f: &mut [f64]) {
-        let forces = self.forces(p);
+        let (t, n) = self.loads(p);
         for i in 0..2 {
-            let (tt, nn) = (forces.t[i], forces.n[i]);
+            let (tt, nn) = (t[i], n[i]);
             wall_rhs(
                 &self.walls[i],
                 self.pressure,

@@ -490,14 +490,16 @@ fn area_rate(model: &CellModel, sol: &Solution, d: &Sensitivity) -> f64 {
     let mut jy = vec![0.0; n * n];
     let mut jp = vec![0.0; n * k];
     let mut fq = vec![0.0; n];
-    // df = J dy + Fp dp + ∂f/∂𝒫 at (s, y).
-    let mut tangent = |s: f64, y: &[f64], dy: &[f64], out: &mut [f64]| {
+    // df = J dy + Fp dp + ∂f/∂𝒫 at (s, y), in `rows`: all at the nodes (for the midpoint
+    // stages), only those of z₊', z₋' (the area integrand's) at the midpoints.
+    let all: Vec<usize> = (0..n).collect();
+    let mut tangent = |s: f64, y: &[f64], dy: &[f64], rows: &[usize], out: &mut [f64]| {
         jy.fill(0.0);
         jp.fill(0.0);
         fq.fill(0.0);
         model.rhs_jacobian(s, y, &sol.p, &mut jy, &mut jp);
         deriv.rhs_dq(s, y, &sol.p, &mut fq);
-        for r in 0..n {
+        for &r in rows {
             let mut v = fq[r];
             for c in 0..n {
                 v += jy[r * n + c] * dy[c];
@@ -517,7 +519,7 @@ fn area_rate(model: &CellModel, sol: &Solution, d: &Sensitivity) -> f64 {
     let mut df_nodes = vec![0.0; nodes * n];
     for i in 0..nodes {
         let (y, dy) = (sol.node(i), &d.dy[i * n..(i + 1) * n]);
-        tangent(sol.x[i], y, dy, &mut df_nodes[i * n..(i + 1) * n]);
+        tangent(sol.x[i], y, dy, &all, &mut df_nodes[i * n..(i + 1) * n]);
     }
     let (mut ym, mut fm, mut dym, mut dfm) =
         (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
@@ -531,7 +533,7 @@ fn area_rate(model: &CellModel, sol: &Solution, d: &Sensitivity) -> f64 {
         }
         let sm = sol.x[i] + 0.5 * h;
         model.rhs(sm, &ym, &sol.p, &mut fm);
-        tangent(sm, &ym, &dym, &mut dfm);
+        tangent(sm, &ym, &dym, &[1, 5], &mut dfm);
         let gi = dg(
             sol.node(i),
             &sol.f[i * n..(i + 1) * n],

@@ -60,15 +60,8 @@ impl BvpProblem for HalfCellModel {
     }
 
     fn rhs(&self, _s: f64, y: &[f64], p: &[f64], f: &mut [f64]) {
-        let forces = self.full.forces(&Self::full_params(p));
-        wall_rhs(
-            &self.full.walls[0],
-            self.full.pressure,
-            forces.t[0],
-            forces.n[0],
-            y,
-            f,
-        );
+        let (t, n) = self.full.loads(&Self::full_params(p));
+        wall_rhs(&self.full.walls[0], self.full.pressure, t[0], n[0], y, f);
     }
 
     fn rhs_jacobian(&self, _s: f64, y: &[f64], p: &[f64], dfdy: &mut [f64], dfdp: &mut [f64]) {
