@@ -334,12 +334,13 @@ trait Discretization {
     fn problem(&self) -> &Self::Problem;
     /// The full (two-wall) solution of one of its solutions.
     fn full_solution(&self, sol: &Solution) -> Solution;
-    /// The moduli at `μ = 0` of a solution `sol` (its full solution: `full`), with `sol`'s
-    /// factored Newton matrix.
+    /// The moduli at `μ = 0` of a solution `sol` (its full solution: `full`, of enclosed area
+    /// `area`), with `sol`'s factored Newton matrix.
     fn moduli(
         &self,
         sol: &Solution,
         full: &Solution,
+        area: f64,
         lin: &mut Linearization,
     ) -> Result<Moduli, Error>;
 }
@@ -359,6 +360,7 @@ impl Discretization for WholeCell {
         &self,
         sol: &Solution,
         _full: &Solution,
+        area: f64,
         lin: &mut Linearization,
     ) -> Result<Moduli, Error> {
         let model = &self.0;
@@ -377,6 +379,7 @@ impl Discretization for WholeCell {
         Ok(Moduli::new(
             model,
             sol,
+            area,
             kappa_rate(&sol.p, &dm.dp),
             &dp,
             dt.dp[W],
@@ -399,6 +402,7 @@ impl Discretization for MirroredCell {
         &self,
         sol: &Solution,
         full: &Solution,
+        area: f64,
         lin: &mut Linearization,
     ) -> Result<Moduli, Error> {
         let half = &self.0;
@@ -418,7 +422,7 @@ impl Discretization for MirroredCell {
             .dphi_dmu()
             .map_err(|cause| singular_state(half.full.pressure, full.max_residual, cause))?;
         let dkappa = kappa_rate(&full.p, &[0.0, dphi, 0.0]);
-        Ok(Moduli::new(&half.full, full, dkappa, &dp, dt.dp[W]))
+        Ok(Moduli::new(&half.full, full, area, dkappa, &dp, dt.dp[W]))
     }
 }
 
@@ -449,16 +453,16 @@ struct Moduli {
 }
 
 impl Moduli {
-    /// From the exact derivatives of the full solution `sol`: `dκ_eff/dμ`, `dZ/dp` and
-    /// `dw/dτ`.
+    /// From the enclosed area and the exact derivatives of the full solution `sol`:
+    /// `dκ_eff/dμ`, `dZ/dp` and `dw/dτ`.
     fn new(
         model: &CellModel,
         sol: &Solution,
+        area: f64,
         dkappa_dmu: f64,
         dp: &Sensitivity,
         dw_dtau: f64,
     ) -> Self {
-        let area = scalars(model, sol).area;
         Moduli {
             b: 1.0 / dkappa_dmu,
             k2d: area / area_rate(model, sol, dp),
@@ -588,19 +592,21 @@ fn evaluate<D: Discretization>(
                    lin: Option<&mut Linearization>|
      -> Result<(Scalars, Option<Moduli>), Error> {
         let full = disc.full_solution(sol);
+        let sc = scalars(model, &full);
         let m = if model.moment == 0.0 {
             Some(match lin {
-                Some(lin) => disc.moduli(sol, &full, lin)?,
+                Some(lin) => disc.moduli(sol, &full, sc.area, lin)?,
                 None => disc.moduli(
                     sol,
                     &full,
+                    sc.area,
                     &mut Linearization::new(disc.problem(), sol).map_err(fail)?,
                 )?,
             })
         } else {
             None
         };
-        Ok((scalars(model, &full), m))
+        Ok((sc, m))
     };
     let a = model.lateral_length;
     let difference = |(sc, mc): &(Scalars, Option<Moduli>),
@@ -881,47 +887,58 @@ fn sweep(
     };
     // Leading zero pressures are the flaccid state itself.
     let zeros = targets.iter().take_while(|&&p| p == 0.0).count();
-    let rest = &targets[zeros..];
-    let failed = |e| convergence_error(e, Datum::Pressure).unwrap_or_else(|c| c);
+    let mut row = |model: &CellModel, sol: &Solution, lin: Option<&mut Linearization>, half| {
+        on_row(emit(model, sol, lin, half)?)
+    };
     if reduce && cell.top == cell.bottom {
-        let half_model = HalfCellModel::new(model0);
-        let start = half_solution(&half_model, &flaccid, opts)?;
-        for _ in 0..zeros {
-            on_row(emit(&model0, &start, None, true)?)?;
-        }
-        if !rest.is_empty() {
-            let family = HalfPressureFamily { base: model0 };
-            continuation(
-                &family,
-                start,
-                0.0,
-                rest,
-                &pressure_options(opts),
-                |_, _, sol, problem, lin| on_row(emit(&problem.full, sol, Some(lin), true)?),
-            )
-            .map_err(failed)?;
-        }
+        let start = half_solution(&HalfCellModel::new(model0), &flaccid, opts)?;
+        let family = HalfPressureFamily { base: model0 };
+        follow(&family, start, zeros, &targets[zeros..], opts, |m, s, l| {
+            row(&m.full, s, l, true)
+        })
     } else {
-        for _ in 0..zeros {
-            on_row(emit(&model0, &flaccid, None, false)?)?;
-        }
-        if !rest.is_empty() {
-            let family = LoadFamily {
-                base: model0,
-                datum: Datum::Pressure,
-            };
-            continuation(
-                &family,
-                flaccid,
-                0.0,
-                rest,
-                &pressure_options(opts),
-                |_, _, sol, problem, lin| on_row(emit(problem, sol, Some(lin), false)?),
-            )
-            .map_err(failed)?;
-        }
+        let family = LoadFamily {
+            base: model0,
+            datum: Datum::Pressure,
+        };
+        follow(
+            &family,
+            flaccid,
+            zeros,
+            &targets[zeros..],
+            opts,
+            |m, s, l| row(m, s, l, false),
+        )
     }
-    Ok(())
+}
+
+/// Report the flaccid state `start` `zeros` times (with the problem at zero pressure), then
+/// follow `family` in pressure from it through `targets`, reporting each state.
+fn follow<F: Family>(
+    family: &F,
+    start: Solution,
+    zeros: usize,
+    targets: &[f64],
+    opts: &SolveOptions,
+    mut report: impl FnMut(&F::Problem, &Solution, Option<&mut Linearization>) -> Result<(), Error>,
+) -> Result<(), Error> {
+    let flaccid = family.problem(0.0);
+    for _ in 0..zeros {
+        report(&flaccid, &start, None)?;
+    }
+    if targets.is_empty() {
+        return Ok(());
+    }
+    continuation(
+        family,
+        start,
+        0.0,
+        targets,
+        &pressure_options(opts),
+        |_, _, sol, problem, lin| report(problem, sol, Some(lin)),
+    )
+    .map(|_| ())
+    .map_err(|e| convergence_error(e, Datum::Pressure).unwrap_or_else(|c| c))
 }
 
 /// The top-wall solution of a mirror-symmetric cell's converged full solution `full`, solved
@@ -1080,8 +1097,9 @@ mod tests {
             .unwrap();
             let model = eq.model;
             let mut lin = Linearization::new(&model, &eq.solution).unwrap();
+            let area = scalars(&model, &eq.solution).area;
             let whole = WholeCell(model)
-                .moduli(&eq.solution, &eq.solution, &mut lin)
+                .moduli(&eq.solution, &eq.solution, area, &mut lin)
                 .unwrap();
             assert!(
                 rel(
