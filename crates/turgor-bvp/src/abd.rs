@@ -19,6 +19,7 @@
 //! `O(N m³)` time and `O(N m²)` memory.
 
 use crate::error::BvpError;
+use crate::pool;
 
 /// An ABD matrix, assembled in place and then factored by [`AbdMatrix::factor`].
 #[derive(Debug, Clone)]
@@ -46,6 +47,26 @@ impl AbdMatrix {
             top: vec![0.0; na * m],
             blocks: vec![0.0; nblocks * m * 2 * m],
             bot: vec![0.0; (m - na) * m],
+        }
+    }
+
+    /// A matrix of this shape with unspecified entries (buffers from [`crate::pool`]): the
+    /// caller writes every entry.
+    pub(crate) fn uninit(m: usize, na: usize, nodes: usize) -> Self {
+        assert!(na <= m && nodes >= 2);
+        let nblocks = nodes - 1;
+        let buf = |len| {
+            let mut v = Vec::new();
+            pool::resize(&mut v, len);
+            v
+        };
+        Self {
+            m,
+            na,
+            nblocks,
+            top: buf(na * m),
+            blocks: buf(nblocks * m * 2 * m),
+            bot: buf((m - na) * m),
         }
     }
 
@@ -102,11 +123,12 @@ impl AbdMatrix {
         let na = self.na;
         let q = na + m;
         let nblocks = self.nblocks;
-        let mut lu = Vec::with_capacity(nblocks * q * m);
-        let mut u12 = Vec::with_capacity(nblocks * m * m);
+        let mut lu = pool::empty(nblocks * q * m);
+        let mut u12 = pool::empty(nblocks * m * m);
         let mut piv = vec![0usize; nblocks * m];
-        // Working panel: q rows × 2m columns.
-        let mut panel = vec![0.0; q * 2 * m];
+        // Working panel: q rows × 2m columns (every entry is written before use).
+        let mut panel = pool::empty(q * 2 * m);
+        panel.resize(q * 2 * m, 0.0);
         let mut carry = self.top.clone(); // na × m, on the current block column
         for i in 0..nblocks {
             // Assemble [carry | 0 ; A_i | B_i].
@@ -131,10 +153,11 @@ impl AbdMatrix {
                     .copy_from_slice(&panel[(m + r) * 2 * m + m..(m + r + 1) * 2 * m]);
             }
         }
+        pool::give(&mut panel);
         // Last square block [carry; bot].
-        let mut last = vec![0.0; m * m];
-        last[..na * m].copy_from_slice(&carry);
-        last[na * m..].copy_from_slice(&self.bot);
+        let mut last = pool::empty(m * m);
+        last.extend_from_slice(&carry);
+        last.extend_from_slice(&self.bot);
         let mut last_piv = vec![0usize; m];
         eliminate_panel(&mut last, m, m, m, &mut last_piv).map_err(|c| BvpError::Singular {
             row: nblocks * m + c,
@@ -210,6 +233,22 @@ pub struct AbdLu {
     piv: Vec<usize>,
     last: Vec<f64>,
     last_piv: Vec<usize>,
+}
+
+impl Drop for AbdMatrix {
+    fn drop(&mut self) {
+        for v in [&mut self.top, &mut self.blocks, &mut self.bot] {
+            pool::give(v);
+        }
+    }
+}
+
+impl Drop for AbdLu {
+    fn drop(&mut self) {
+        for v in [&mut self.lu, &mut self.u12, &mut self.last] {
+            pool::give(v);
+        }
+    }
 }
 
 impl AbdLu {

@@ -12,6 +12,7 @@
 //! Newton matrix is almost block diagonal with block size `m = n + k` ([`crate::abd`]).
 
 use crate::abd::AbdMatrix;
+use crate::pool;
 use crate::problem::{BvpProblem, DataDerivative};
 
 /// Scratch buffers for one mesh; reused across Newton iterations (no allocation in the loop).
@@ -38,27 +39,9 @@ pub struct Workspace {
     tmp: Vec<f64>,
 }
 
-thread_local! {
-    /// Buffers of dropped workspaces, reused by the next ones on this thread: a sweep creates a
-    /// workspace per Newton solve and linearization, and allocating and zeroing them afresh
-    /// cost ~7 % of its time.
-    static POOL: std::cell::RefCell<Vec<Vec<f64>>> = const { std::cell::RefCell::new(Vec::new()) };
-}
-
-/// Resize `v` to `len`, taking a pooled buffer if `v` has none. Entries kept from an earlier
-/// use are stale: every buffer of a [`Workspace`] is written before it is read.
-fn pooled(v: &mut Vec<f64>, len: usize) {
-    if v.capacity() == 0 {
-        if let Some(b) = POOL.with(|p| p.borrow_mut().pop()) {
-            *v = b;
-        }
-    }
-    v.resize(len, 0.0);
-}
-
 impl Drop for Workspace {
     fn drop(&mut self) {
-        let bufs = [
+        for v in [
             &mut self.f,
             &mut self.ymid,
             &mut self.fmid,
@@ -67,15 +50,9 @@ impl Drop for Workspace {
             &mut self.jy_mid,
             &mut self.jp_mid,
             &mut self.tmp,
-        ];
-        POOL.with(|p| {
-            let mut p = p.borrow_mut();
-            for v in bufs {
-                if v.capacity() > 0 && p.len() < 64 {
-                    p.push(std::mem::take(v));
-                }
-            }
-        });
+        ] {
+            pool::give(v);
+        }
     }
 }
 
@@ -86,14 +63,14 @@ impl Workspace {
     }
 
     fn ensure(&mut self, nodes: usize, n: usize, k: usize) {
-        pooled(&mut self.f, nodes * n);
-        pooled(&mut self.ymid, (nodes - 1) * n);
-        pooled(&mut self.fmid, (nodes - 1) * n);
-        pooled(&mut self.jy_node, nodes * n * n);
-        pooled(&mut self.jp_node, nodes * n * k);
-        pooled(&mut self.jy_mid, (nodes - 1) * n * n);
-        pooled(&mut self.jp_mid, (nodes - 1) * n * k);
-        pooled(&mut self.tmp, 4 * n * n.max(k).max(1));
+        pool::resize(&mut self.f, nodes * n);
+        pool::resize(&mut self.ymid, (nodes - 1) * n);
+        pool::resize(&mut self.fmid, (nodes - 1) * n);
+        pool::resize(&mut self.jy_node, nodes * n * n);
+        pool::resize(&mut self.jp_node, nodes * n * k);
+        pool::resize(&mut self.jy_mid, (nodes - 1) * n * n);
+        pool::resize(&mut self.jp_mid, (nodes - 1) * n * k);
+        pool::resize(&mut self.tmp, 4 * n * n.max(k).max(1));
     }
 }
 
@@ -166,10 +143,11 @@ pub fn jacobian<P: BvpProblem + ?Sized>(
     let na = problem.n_left();
     let nodes = x.len();
     ws.ensure(nodes, n, k);
-    // Every entry that is not a structural zero is overwritten below.
+    // Every entry, structural zeros included, is written below (the matrix's buffers may be
+    // a recycled matrix's or pooled).
     let mut a = match ws.spare.take() {
         Some(a) if a.has_shape(m, na, nodes) => a,
-        _ => AbdMatrix::zeros(m, na, nodes),
+        _ => AbdMatrix::uninit(m, na, nodes),
     };
 
     // Boundary rows.
@@ -257,11 +235,15 @@ pub fn jacobian<P: BvpProblem + ?Sized>(
             for c in 0..k {
                 blk[r * w + n + c] =
                     -c6 * (pi[r * k + c] + 4.0 * (pm[r * k + c] + t_p[r * k + c]) + pj[r * k + c]);
+                blk[r * w + m + n + c] = 0.0;
             }
         }
+        // Parameter-continuity rows: p_{i+1} − p_i.
         for r in 0..k {
-            blk[(n + r) * w + n + r] = -1.0;
-            blk[(n + r) * w + m + n + r] = 1.0;
+            let row = &mut blk[(n + r) * w..(n + r + 1) * w];
+            row.fill(0.0);
+            row[n + r] = -1.0;
+            row[m + n + r] = 1.0;
         }
     }
     ws.mid_jacobians_valid = true;

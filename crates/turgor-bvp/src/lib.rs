@@ -39,6 +39,7 @@ pub mod abd;
 pub mod collocation;
 pub mod continuation;
 pub mod error;
+mod pool;
 pub mod problem;
 pub mod solver;
 

@@ -314,7 +314,17 @@ pub(crate) fn wall_data_derivative(
 ) {
     let wp = &m.walls[i];
     let pt = wall_point(wp, m.pressure, forces.t[i], forces.n[i], yw);
-    let (d_t, d_n, d_p) = wall_load_derivatives(wp, &pt, yw);
+    datum_derivative(datum, forces, i, wall_load_derivatives(wp, &pt, yw), out);
+}
+
+/// `∂f/∂q` of wall `i` from its load derivatives `(∂f/∂T, ∂f/∂N, direct ∂f/∂p)`.
+pub(crate) fn datum_derivative(
+    datum: Datum,
+    forces: &Forces,
+    i: usize,
+    (d_t, d_n, d_p): ([f64; 4], [f64; 4], [f64; 4]),
+    out: &mut [f64],
+) {
     for r in 0..4 {
         out[r] = match datum {
             Datum::Pressure => d_p[r] + d_t[r] * forces.dt_dp[i] + d_n[r] * forces.dn_dp[i],

@@ -383,6 +383,7 @@ impl Discretization for WholeCell {
             kappa_rate(&sol.p, &dm.dp),
             &dp,
             dt.dp[W],
+            &[(0, 1.0), (1, 1.0)],
         ))
     }
 }
@@ -422,7 +423,16 @@ impl Discretization for MirroredCell {
             .dphi_dmu()
             .map_err(|cause| singular_state(half.full.pressure, full.max_residual, cause))?;
         let dkappa = kappa_rate(&full.p, &[0.0, dphi, 0.0]);
-        Ok(Moduli::new(&half.full, full, area, dkappa, &dp, dt.dp[W]))
+        // Both walls contribute equally to dA/dp of the symmetric perturbation.
+        Ok(Moduli::new(
+            &half.full,
+            full,
+            area,
+            dkappa,
+            &dp,
+            dt.dp[W],
+            &[(0, 2.0)],
+        ))
     }
 }
 
@@ -455,6 +465,7 @@ struct Moduli {
 impl Moduli {
     /// From the enclosed area and the exact derivatives of the full solution `sol`:
     /// `dκ_eff/dμ`, `dZ/dp` and `dw/dτ`.
+    /// `walls`: as in [`area_rate`].
     fn new(
         model: &CellModel,
         sol: &Solution,
@@ -462,10 +473,11 @@ impl Moduli {
         dkappa_dmu: f64,
         dp: &Sensitivity,
         dw_dtau: f64,
+        walls: &[(usize, f64)],
     ) -> Self {
         Moduli {
             b: 1.0 / dkappa_dmu,
-            k2d: area / area_rate(model, sol, dp),
+            k2d: area / area_rate(model, sol, dp, walls),
             y_eff: sol.p[W] / dw_dtau,
         }
     }
@@ -475,10 +487,13 @@ impl Moduli {
 /// quadrature of [`scalars`]: `A = 2[w t cos φ/2 + Σ h/6 (g_i + 4 g_m + g_{i+1})]`,
 /// `g = X₋ z₋' − X₊ z₊'`) differentiated exactly by the chain rule, including the midpoint
 /// stages `y_m = (y_i + y_{i+1})/2 − h/8 (f_{i+1} − f_i)` and `f = f(s, y, p; 𝒫)`.
-fn area_rate(model: &CellModel, sol: &Solution, d: &Sensitivity) -> f64 {
-    use turgor_bvp::DataDerivative;
+///
+/// `walls` lists the walls whose part of `g` is integrated, with a weight: both with weight 1,
+/// or, for a mirror-symmetric solution and perturbation (whose two parts are equal), the top
+/// wall with weight 2.
+fn area_rate(model: &CellModel, sol: &Solution, d: &Sensitivity, walls: &[(usize, f64)]) -> f64 {
+    use crate::model::{datum_derivative, wall_jacobian, wall_rhs};
     let n = sol.n;
-    let k = sol.p.len();
     let (w, phi, t) = (sol.p[W], sol.p[PHI], sol.p[T]);
     let (dw, dphi, dt) = (d.dp[W], d.dp[PHI], d.dp[T]);
     let (sp, cp) = phi.sin_cos();
@@ -487,70 +502,64 @@ fn area_rate(model: &CellModel, sol: &Solution, d: &Sensitivity) -> f64 {
         -dw / 2.0 - dt / 2.0 * sp - t / 2.0 * cp * dphi,
         -dw / 2.0 + dt / 2.0 * sp + t / 2.0 * cp * dphi,
     ];
-    let deriv = ModelDerivative {
-        model: *model,
-        datum: Datum::Pressure,
-    };
-    let mut jy = vec![0.0; n * n];
-    let mut jp = vec![0.0; n * k];
-    let mut fq = vec![0.0; n];
-    // df = J dy + Fp dp + ∂f/∂𝒫 at (s, y), in `rows`: all at the nodes (for the midpoint
-    // stages), only those of z₊', z₋' (the area integrand's) at the midpoints.
-    let all: Vec<usize> = (0..n).collect();
-    let mut tangent = |s: f64, y: &[f64], dy: &[f64], rows: &[usize], out: &mut [f64]| {
-        jy.fill(0.0);
-        jp.fill(0.0);
-        fq.fill(0.0);
-        model.rhs_jacobian(s, y, &sol.p, &mut jy, &mut jp);
-        deriv.rhs_dq(s, y, &sol.p, &mut fq);
-        for &r in rows {
-            let mut v = fq[r];
-            for c in 0..n {
-                v += jy[r * n + c] * dy[c];
-            }
-            for c in 0..k {
-                v += jp[r * k + c] * d.dp[c];
-            }
-            out[r] = v;
-        }
-    };
-    let dg = |y: &[f64], f: &[f64], dy: &[f64], df: &[f64]| {
-        (dcorner[1] + dy[4]) * f[5] + (corner[1] + y[4]) * df[5]
-            - (dcorner[0] + dy[0]) * f[1]
-            - (corner[0] + y[0]) * df[1]
-    };
+    let forces = model.forces(&sol.p);
     let nodes = sol.nodes();
-    let mut df_nodes = vec![0.0; nodes * n];
-    for i in 0..nodes {
-        let (y, dy) = (sol.node(i), &d.dy[i * n..(i + 1) * n]);
-        tangent(sol.x[i], y, dy, &all, &mut df_nodes[i * n..(i + 1) * n]);
-    }
-    let (mut ym, mut fm, mut dym, mut dfm) =
-        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut integral = 0.0;
-    for i in 0..nodes - 1 {
-        let h = sol.x[i + 1] - sol.x[i];
-        for c in 0..n {
-            let (a, b) = (i * n + c, (i + 1) * n + c);
-            ym[c] = 0.5 * (sol.y[a] + sol.y[b]) - 0.125 * h * (sol.f[b] - sol.f[a]);
-            dym[c] = 0.5 * (d.dy[a] + d.dy[b]) - 0.125 * h * (df_nodes[b] - df_nodes[a]);
+    for &(wall, weight) in walls {
+        let wp = &model.walls[wall];
+        let (tt, nn) = (forces.t[wall], forces.n[wall]);
+        let o = 4 * wall;
+        // df = J dy + Fp dp + ∂f/∂𝒫 of this wall at its state y.
+        let tangent = |y: &[f64], dy: &[f64], out: &mut [f64; 4]| {
+            let mut j = [0.0; 16];
+            let loads = wall_jacobian(wp, model.pressure, tt, nn, y, &mut j, 4, 0);
+            datum_derivative(Datum::Pressure, &forces, wall, loads, out);
+            let (d_t, d_n, _) = loads;
+            for r in 0..4 {
+                let jp: f64 = (0..3)
+                    .map(|c| (d_t[r] * forces.dt[wall][c] + d_n[r] * forces.dn[wall][c]) * d.dp[c])
+                    .sum();
+                out[r] += jp + (0..4).map(|c| j[r * 4 + c] * dy[c]).sum::<f64>();
+            }
+        };
+        // This wall's part of g = X₋ z₋' − X₊ z₊' and of its derivative.
+        let dg = |y: &[f64], f: &[f64], dy: &[f64], df: &[f64]| {
+            -wp.sigma * ((dcorner[wall] + dy[0]) * f[1] + (corner[wall] + y[0]) * df[1])
+        };
+        let mut df_nodes = vec![[0.0; 4]; nodes];
+        for (i, df) in df_nodes.iter_mut().enumerate() {
+            tangent(
+                &sol.y[i * n + o..i * n + o + 4],
+                &d.dy[i * n + o..i * n + o + 4],
+                df,
+            );
         }
-        let sm = sol.x[i] + 0.5 * h;
-        model.rhs(sm, &ym, &sol.p, &mut fm);
-        tangent(sm, &ym, &dym, &[1, 5], &mut dfm);
-        let gi = dg(
-            sol.node(i),
-            &sol.f[i * n..(i + 1) * n],
-            &d.dy[i * n..(i + 1) * n],
-            &df_nodes[i * n..(i + 1) * n],
-        );
-        let gj = dg(
-            sol.node(i + 1),
-            &sol.f[(i + 1) * n..(i + 2) * n],
-            &d.dy[(i + 1) * n..(i + 2) * n],
-            &df_nodes[(i + 1) * n..(i + 2) * n],
-        );
-        integral += h / 6.0 * (gi + 4.0 * dg(&ym, &fm, &dym, &dfm) + gj);
+        let (mut ym, mut fm, mut dym, mut dfm) = ([0.0; 4], [0.0; 4], [0.0; 4], [0.0; 4]);
+        for i in 0..nodes - 1 {
+            let h = sol.x[i + 1] - sol.x[i];
+            let (a, b) = (i * n + o, (i + 1) * n + o);
+            for c in 0..4 {
+                ym[c] =
+                    0.5 * (sol.y[a + c] + sol.y[b + c]) - 0.125 * h * (sol.f[b + c] - sol.f[a + c]);
+                dym[c] = 0.5 * (d.dy[a + c] + d.dy[b + c])
+                    - 0.125 * h * (df_nodes[i + 1][c] - df_nodes[i][c]);
+            }
+            wall_rhs(wp, model.pressure, tt, nn, &ym, &mut fm);
+            tangent(&ym, &dym, &mut dfm);
+            let gi = dg(
+                &sol.y[a..a + 4],
+                &sol.f[a..a + 4],
+                &d.dy[a..a + 4],
+                &df_nodes[i],
+            );
+            let gj = dg(
+                &sol.y[b..b + 4],
+                &sol.f[b..b + 4],
+                &d.dy[b..b + 4],
+                &df_nodes[i + 1],
+            );
+            integral += weight * h / 6.0 * (gi + 4.0 * dg(&ym, &fm, &dym, &dfm) + gj);
+        }
     }
     2.0 * ((dw * t * cp + w * dt * cp - w * t * sp * dphi) / 2.0 + integral)
 }
@@ -1137,28 +1146,34 @@ mod tests {
 
     #[test]
     fn bulk_modulus_matches_a_finite_difference_of_solves() {
-        let cell = Cell::symmetric(0.5, 1e-4, FRAC_PI_4).unwrap();
-        let opts = SolveOptions::default();
-        let p = 0.05;
-        let h = 1e-5 * p;
-        let at = |p: f64| {
-            solve(
-                &cell,
-                &Load {
-                    pressure: p,
-                    moment: 0.0,
-                },
-                &opts,
-            )
-            .unwrap()
-        };
-        let eq = at(p);
-        let fd = eq.area / ((at(p + h).area - at(p - h).area) / (2.0 * h));
-        assert!(
-            rel(eq.k2d.unwrap(), fd) < 1e-6,
-            "{} vs {fd}",
-            eq.k2d.unwrap()
-        );
+        // A symmetric cell (the half-cell path, both walls from the top one) and an
+        // asymmetric one (the whole-cell path, each wall its own part).
+        let mut asymmetric = Cell::symmetric(0.5, 1e-4, 1.0).unwrap();
+        asymmetric.bottom.youngs_modulus *= 1.5;
+        asymmetric.bottom.clamp_angle = 0.6;
+        for cell in [Cell::symmetric(0.5, 1e-4, FRAC_PI_4).unwrap(), asymmetric] {
+            let opts = SolveOptions::default();
+            let p = 0.05;
+            let h = 1e-5 * p;
+            let at = |p: f64| {
+                solve(
+                    &cell,
+                    &Load {
+                        pressure: p,
+                        moment: 0.0,
+                    },
+                    &opts,
+                )
+                .unwrap()
+            };
+            let eq = at(p);
+            let fd = eq.area / ((at(p + h).area - at(p - h).area) / (2.0 * h));
+            assert!(
+                rel(eq.k2d.unwrap(), fd) < 1e-6,
+                "{} vs {fd}",
+                eq.k2d.unwrap()
+            );
+        }
     }
 
     #[test]

@@ -20,7 +20,10 @@
 //! discrete equations, so `dφ/dμ` — and `B_eff` — is the full model's exact discrete
 //! derivative (checked against the full model's linearization in the tests).
 
-use crate::model::{wall_data_derivative, wall_jacobian, wall_rhs, CellModel, Datum, PHI, T, W};
+use crate::model::{
+    datum_derivative, wall_data_derivative, wall_jacobian, wall_rhs, CellModel, Datum, Forces, PHI,
+    T, W,
+};
 use turgor_bvp::{BvpProblem, DataDerivative, Solution};
 
 /// Index of `w` in the half model's parameters `[w, t]`.
@@ -177,6 +180,8 @@ pub fn mirror_sensitivity(d: &turgor_bvp::Sensitivity) -> turgor_bvp::Sensitivit
 pub struct MomentResponse<'a> {
     full: CellModel,
     base: &'a Solution,
+    /// The forces (and their derivatives) at the base parameters.
+    forces: Forces,
     /// The linearisation at the collocation points: node `i` at `2i`, the midpoint of
     /// interval `i` at `2i + 1`.
     table: Vec<Linearised>,
@@ -191,6 +196,7 @@ impl<'a> MomentResponse<'a> {
         let mut r = Self {
             full: model.full,
             base,
+            forces: model.full.forces(&HalfCellModel::full_params(&base.p)),
             table: Vec::with_capacity(2 * base.nodes()),
         };
         let (x, y, f) = (&base.x, &base.y, &base.f);
@@ -241,10 +247,9 @@ impl<'a> MomentResponse<'a> {
     /// `(J, ∂f/∂φ, ∂f/∂μ)` of the top wall at the base state `yb`.
     fn linearise(&self, yb: &[f64]) -> Linearised {
         let m = &self.full;
-        let p = HalfCellModel::full_params(&self.base.p);
-        let forces = m.forces(&p);
+        let forces = &self.forces;
         let mut j = [0.0; 16];
-        let (d_t, d_n, _) = wall_jacobian(
+        let loads = wall_jacobian(
             &m.walls[0],
             m.pressure,
             forces.t[0],
@@ -254,12 +259,13 @@ impl<'a> MomentResponse<'a> {
             4,
             0,
         );
+        let (d_t, d_n, _) = loads;
         let mut jphi = [0.0; 4];
         for r in 0..4 {
             jphi[r] = d_t[r] * forces.dt[0][PHI] + d_n[r] * forces.dn[0][PHI];
         }
         let mut fmu = [0.0; 4];
-        wall_data_derivative(m, Datum::Moment, &forces, 0, yb, &mut fmu);
+        datum_derivative(Datum::Moment, forces, 0, loads, &mut fmu);
         (j, jphi, fmu)
     }
 }
