@@ -42,7 +42,13 @@ pub struct HalfCellModel {
 impl HalfCellModel {
     /// The half model of a full model with equal walls and no moment.
     pub fn new(full: CellModel) -> Self {
-        debug_assert!(full.moment == 0.0 && full.walls[0].half_length == full.walls[1].half_length);
+        let [a, b] = full.walls;
+        debug_assert!(
+            full.moment == 0.0
+                && (a.half_length, a.stretching, a.bending, a.clamp_angle)
+                    == (b.half_length, b.stretching, b.bending, b.clamp_angle),
+            "the half model needs equal walls and no moment"
+        );
         Self { full }
     }
 
@@ -142,14 +148,17 @@ impl DataDerivative for HalfDerivative {
     }
 }
 
+/// Node-major top-wall values `(x, z, θ, m)` with the reflected bottom wall appended:
+/// `[x, z, θ, m, x, −z, −θ, −m]` per node.
+fn reflect(top: &[f64]) -> Vec<f64> {
+    top.chunks_exact(4)
+        .flat_map(|c| [c[0], c[1], c[2], c[3], c[0], -c[1], -c[2], -c[3]])
+        .collect()
+}
+
 /// The full (two-wall) discrete solution of a half-model solution: the reflected bottom wall
-/// and `φ = 0` appended (states `[x, z, θ, m, x, −z, −θ, −m]`, parameters `[w, 0, t]`).
+/// and `φ = 0` appended (parameters `[w, 0, t]`).
 pub fn mirror(half: &Solution) -> Solution {
-    let reflect = |v: &[f64]| -> Vec<f64> {
-        v.chunks_exact(4)
-            .flat_map(|c| [c[0], c[1], c[2], c[3], c[0], -c[1], -c[2], -c[3]])
-            .collect()
-    };
     Solution {
         x: half.x.clone(),
         y: reflect(&half.y),
@@ -164,11 +173,7 @@ pub fn mirror(half: &Solution) -> Solution {
 /// A symmetric sensitivity of the half model as a sensitivity of the full discrete solution.
 pub fn mirror_sensitivity(d: &turgor_bvp::Sensitivity) -> turgor_bvp::Sensitivity {
     turgor_bvp::Sensitivity {
-        dy: d
-            .dy
-            .chunks_exact(4)
-            .flat_map(|c| [c[0], c[1], c[2], c[3], c[0], -c[1], -c[2], -c[3]])
-            .collect(),
+        dy: reflect(&d.dy),
         dp: HalfCellModel::full_params(&d.dp).to_vec(),
     }
 }

@@ -170,7 +170,7 @@ def solve(
 ) -> Equilibrium:
     """Solve one equilibrium at pressure (Pa; 𝒫 for Cell.symmetric) and moment (N per unit
     depth). `error_tol` is the target of the reported error estimate (the mesh is bisected
-    until it is met); `tol=1e-5, error_tol=1e-7` is ~5x faster with errors still below 1e-7.
+    until it is met); `tol=1e-5, error_tol=1e-7` is 3-5x faster with errors still below 1e-7.
     Raises ValueError for bad input and ConvergenceError if the load is not reached."""
 
 def sweep(
