@@ -9,9 +9,17 @@ use std::cell::RefCell;
 
 /// Buffers kept per thread at most.
 const CAPACITY: usize = 64;
+/// Entries kept per thread at most (32 MB): larger meshes allocate afresh rather than pin
+/// memory after the solve.
+const BUDGET: usize = 4 << 20;
 
 thread_local! {
     static POOL: RefCell<Vec<Vec<f64>>> = const { RefCell::new(Vec::new()) };
+}
+
+/// Entries held by a pool.
+fn held(p: &[Vec<f64>]) -> usize {
+    p.iter().map(Vec::capacity).sum()
 }
 
 /// The pooled buffer that best fits `len`: the shortest already at least `len` long (no
@@ -54,7 +62,7 @@ pub(crate) fn give(v: &mut Vec<f64>) {
     if v.capacity() > 0 {
         POOL.with(|p| {
             let mut p = p.borrow_mut();
-            if p.len() < CAPACITY {
+            if p.len() < CAPACITY && held(&p) + v.capacity() <= BUDGET {
                 p.push(std::mem::take(v));
             }
         });
