@@ -10,7 +10,7 @@
 //! * [`abd`]: the almost-block-diagonal LU that makes one Newton step O(N);
 //! * [`solver`]: damped Newton, residual-controlled mesh refinement, bisected-mesh re-solves
 //!   and exact sensitivities of the discrete solution;
-//! * [`continuation`]: natural-parameter continuation with a tangent predictor.
+//! * [`continuation`](mod@continuation): natural-parameter continuation with a tangent predictor.
 //!
 //! ```
 //! use turgor_bvp::{BvpProblem, Solution, SolverOptions, solve};
