@@ -102,6 +102,30 @@ pub struct Forces {
     pub dt_dmu: [f64; 2],
 }
 
+impl Forces {
+    /// `∂f/∂p_j` of wall `i` through its loads, `∂f/∂T ∂T/∂p_j + ∂f/∂N ∂N/∂p_j`, from the
+    /// wall's load derivatives `d_t = ∂f/∂T`, `d_n = ∂f/∂N` (row `r` of the wall's RHS).
+    pub(crate) fn param_rate(
+        &self,
+        i: usize,
+        d_t: &[f64; 4],
+        d_n: &[f64; 4],
+        r: usize,
+        j: usize,
+    ) -> f64 {
+        d_t[r] * self.dt[i][j] + d_n[r] * self.dn[i][j]
+    }
+}
+
+/// `(sin φ, cos φ)`, exact and without a libm call at `φ = 0` (symmetric cells).
+fn sin_cos_phi(phi: f64) -> (f64, f64) {
+    if phi == 0.0 {
+        (0.0, 1.0)
+    } else {
+        phi.sin_cos()
+    }
+}
+
 impl CellModel {
     /// The dimensionless model of a (validated) cell under a load.
     pub fn new(cell: &Cell, load: &Load) -> Self {
@@ -141,11 +165,7 @@ impl CellModel {
     pub fn loads(&self, params: &[f64]) -> ([f64; 2], [f64; 2]) {
         let (w, phi, t) = (params[W], params[PHI], params[T]);
         let p = self.pressure;
-        let (sp, cp) = if phi == 0.0 {
-            (0.0, 1.0)
-        } else {
-            phi.sin_cos()
-        };
+        let (sp, cp) = sin_cos_phi(phi);
         let mut tt = [0.0; 2];
         let mut nn = [0.0; 2];
         for (i, sigma) in [1.0, -1.0].into_iter().enumerate() {
@@ -164,11 +184,7 @@ impl CellModel {
         let (w, phi, t) = (params[W], params[PHI], params[T]);
         let p = self.pressure;
         let mu = self.moment;
-        let (sp, cp) = if phi == 0.0 {
-            (0.0, 1.0)
-        } else {
-            phi.sin_cos()
-        };
+        let (sp, cp) = sin_cos_phi(phi);
         let (tt, nn) = self.loads(params);
         let mut f = Forces {
             t: tt,
@@ -377,8 +393,7 @@ impl BvpProblem for CellModel {
             );
             for r in 0..4 {
                 for j in 0..3 {
-                    dfdp[(o + r) * N_PARAMS + j] =
-                        d_t[r] * forces.dt[i][j] + d_n[r] * forces.dn[i][j];
+                    dfdp[(o + r) * N_PARAMS + j] = forces.param_rate(i, &d_t, &d_n, r, j);
                 }
             }
         }

@@ -517,7 +517,7 @@ fn area_rate(model: &CellModel, sol: &Solution, d: &Sensitivity, walls: &[(usize
             let (d_t, d_n, _) = loads;
             for r in 0..4 {
                 let jp: f64 = (0..3)
-                    .map(|c| (d_t[r] * forces.dt[wall][c] + d_n[r] * forces.dn[wall][c]) * d.dp[c])
+                    .map(|c| forces.param_rate(wall, &d_t, &d_n, r, c) * d.dp[c])
                     .sum();
                 out[r] += jp + (0..4).map(|c| j[r * 4 + c] * dy[c]).sum::<f64>();
             }
@@ -876,29 +876,21 @@ fn sweep(
     let targets: Vec<f64> = pressures.iter().map(|&p| cell.pressure_hat(p)).collect();
     // Mirror-symmetric cells are continued in pressure on their top wall alone
     // (`crate::symmetric`); a moment, if any, is then applied to the whole cell.
-    let emit = |model: &CellModel, sol: &Solution, lin: Option<&mut Linearization>, half: bool| {
-        if moment_hat != 0.0 {
+    let mut row = |model: &CellModel, sol: &Solution, lin: Option<&mut Linearization>, half| {
+        let eq = if moment_hat != 0.0 {
             let full = if half { mirror(sol) } else { sol.clone() };
             let (m, s) = apply_moment(model, &full, moment_hat, opts)?;
-            evaluate(cell, &m, &WholeCell(m), &s, None, opts)
+            evaluate(cell, &m, &WholeCell(m), &s, None, opts)?
         } else if half {
-            evaluate(
-                cell,
-                model,
-                &MirroredCell(HalfCellModel::new(*model)),
-                sol,
-                lin,
-                opts,
-            )
+            let disc = MirroredCell(HalfCellModel::new(*model));
+            evaluate(cell, model, &disc, sol, lin, opts)?
         } else {
-            evaluate(cell, model, &WholeCell(*model), sol, lin, opts)
-        }
+            evaluate(cell, model, &WholeCell(*model), sol, lin, opts)?
+        };
+        on_row(eq)
     };
     // Leading zero pressures are the flaccid state itself.
     let zeros = targets.iter().take_while(|&&p| p == 0.0).count();
-    let mut row = |model: &CellModel, sol: &Solution, lin: Option<&mut Linearization>, half| {
-        on_row(emit(model, sol, lin, half)?)
-    };
     if reduce && cell.top == cell.bottom {
         let start = half_solution(&HalfCellModel::new(model0), &flaccid, opts)?;
         let family = HalfPressureFamily { base: model0 };

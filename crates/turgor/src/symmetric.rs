@@ -88,7 +88,7 @@ impl BvpProblem for HalfCellModel {
         );
         for r in 0..4 {
             for (j, full) in [(HW, W), (HT, T)] {
-                dfdp[r * 2 + j] = d_t[r] * forces.dt[0][full] + d_n[r] * forces.dn[0][full];
+                dfdp[r * 2 + j] = forces.param_rate(0, &d_t, &d_n, r, full);
             }
         }
     }
@@ -267,7 +267,7 @@ impl<'a> MomentResponse<'a> {
         let (d_t, d_n, _) = loads;
         let mut jphi = [0.0; 4];
         for r in 0..4 {
-            jphi[r] = d_t[r] * forces.dt[0][PHI] + d_n[r] * forces.dn[0][PHI];
+            jphi[r] = forces.param_rate(0, &d_t, &d_n, r, PHI);
         }
         let mut fmu = [0.0; 4];
         datum_derivative(Datum::Moment, forces, 0, loads, &mut fmu);
