@@ -118,7 +118,115 @@ impl AbdMatrix {
     }
 
     /// Factor the matrix. Fails if a pivot is zero or not finite.
+    ///
+    /// Block sizes 2…12 use a kernel compiled for that size ([`Self::factor_fixed`]); it
+    /// performs the same operations in the same order as the general one, so the factors
+    /// are bitwise the same (tested).
     pub fn factor(&self) -> Result<AbdLu, BvpError> {
+        macro_rules! fixed {
+            ($(($m:literal, $na:literal) => $w:literal),*) => {
+                match (self.m, self.na) {
+                    $(($m, $na) => self.factor_fixed::<$m, $w, $na>(),)*
+                    _ => self.factor_general(),
+                }
+            };
+        }
+        fixed!((5, 3) => 10, (6, 3) => 12, (11, 6) => 22, (2, 1) => 4, (12, 0) => 24)
+    }
+
+    /// [`Self::factor`] for block size `M` (`W = 2M`). The panel lives on the stack as
+    /// fixed-width rows; eliminated entries are kept as exact zeros (their multipliers go
+    /// straight to the factor), so whole rows can be swapped and updated at full width,
+    /// which the compiler unrolls and vectorises. Entries left of the pivot column are zero
+    /// in every active row, so the full-width update changes nothing there.
+    fn factor_fixed<const M: usize, const W: usize, const NA: usize>(
+        &self,
+    ) -> Result<AbdLu, BvpError> {
+        debug_assert_eq!(W, 2 * M);
+        debug_assert_eq!((self.m, self.na), (M, NA));
+        let na = NA;
+        let q = na + M;
+        let nblocks = self.nblocks;
+        // Every entry of both is written below (multipliers below the diagonal, U on and
+        // above it), so stale pooled contents are fine.
+        let (mut lu, mut u12) = (Vec::new(), Vec::new());
+        pool::resize(&mut lu, nblocks * q * M);
+        pool::resize(&mut u12, nblocks * M * M);
+        let mut piv = vec![0usize; nblocks * M];
+        let mut panel = [[0.0f64; W]; W];
+        let mut carry = [[0.0f64; M]; M];
+        for (r, row) in carry.iter_mut().enumerate().take(na) {
+            row.copy_from_slice(&self.top[r * M..(r + 1) * M]);
+        }
+        for i in 0..nblocks {
+            for r in 0..na {
+                panel[r][..M].copy_from_slice(&carry[r]);
+                panel[r][M..].fill(0.0);
+            }
+            let b = &self.blocks[i * W * M..(i + 1) * W * M];
+            for (r, row) in b.chunks_exact(W).enumerate() {
+                panel[na + r].copy_from_slice(row);
+            }
+            let l = &mut lu[i * q * M..(i + 1) * q * M];
+            let pv = &mut piv[i * M..(i + 1) * M];
+            let u = &mut u12[i * M * M..(i + 1) * M * M];
+            for c in 0..M {
+                let mut best = c;
+                let mut best_val = panel[c][c].abs();
+                for r in c + 1..q {
+                    let v = panel[r][c].abs();
+                    if v > best_val {
+                        best = r;
+                        best_val = v;
+                    }
+                }
+                if best_val == 0.0 || !best_val.is_finite() {
+                    return Err(BvpError::Singular { row: i * M + c });
+                }
+                pv[c] = best;
+                if best != c {
+                    panel.swap(c, best);
+                }
+                let prow = panel[c];
+                let inv = 1.0 / prow[c];
+                for (r, row) in panel.iter_mut().enumerate().take(q).skip(c + 1) {
+                    let lr = row[c] * inv;
+                    l[r * M + c] = lr;
+                    if lr != 0.0 {
+                        for (x, p) in row.iter_mut().zip(&prow) {
+                            *x -= lr * p;
+                        }
+                    }
+                    row[c] = 0.0;
+                }
+                l[c * M + c..(c + 1) * M].copy_from_slice(&prow[c..M]);
+                u[c * M..(c + 1) * M].copy_from_slice(&prow[M..]);
+            }
+            for r in 0..na {
+                carry[r].copy_from_slice(&panel[M + r][M..]);
+            }
+        }
+        let mut flat = pool::empty(na * M);
+        for row in carry.iter().take(na) {
+            flat.extend_from_slice(row);
+        }
+        let lu = AbdLu {
+            m: M,
+            na,
+            nblocks,
+            lu,
+            u12,
+            piv,
+            last: Vec::new(),
+            last_piv: Vec::new(),
+        };
+        let r = lu.with_last_block(&flat, &self.bot);
+        pool::give(&mut flat);
+        r
+    }
+
+    /// The general kernel of [`Self::factor`] (any block size).
+    fn factor_general(&self) -> Result<AbdLu, BvpError> {
         let m = self.m;
         let na = self.na;
         let q = na + m;
@@ -154,24 +262,35 @@ impl AbdMatrix {
             }
         }
         pool::give(&mut panel);
-        // Last square block [carry; bot].
-        let mut last = pool::empty(m * m);
-        last.extend_from_slice(&carry);
-        last.extend_from_slice(&self.bot);
-        let mut last_piv = vec![0usize; m];
-        eliminate_panel(&mut last, m, m, m, &mut last_piv).map_err(|c| BvpError::Singular {
-            row: nblocks * m + c,
-        })?;
-        Ok(AbdLu {
+        AbdLu {
             m,
             na,
             nblocks,
             lu,
             u12,
             piv,
-            last,
-            last_piv,
-        })
+            last: Vec::new(),
+            last_piv: Vec::new(),
+        }
+        .with_last_block(&carry, &self.bot)
+    }
+}
+
+impl AbdLu {
+    /// Factor the last square block `[carry; bot]` (the carried `na × m` rows over the right
+    /// boundary rows) into `self`.
+    fn with_last_block(mut self, carry: &[f64], bot: &[f64]) -> Result<Self, BvpError> {
+        let m = self.m;
+        let mut last = pool::empty(m * m);
+        last.extend_from_slice(carry);
+        last.extend_from_slice(bot);
+        let mut last_piv = vec![0usize; m];
+        eliminate_panel(&mut last, m, m, m, &mut last_piv).map_err(|c| BvpError::Singular {
+            row: self.nblocks * m + c,
+        })?;
+        self.last = last;
+        self.last_piv = last_piv;
+        Ok(self)
     }
 }
 
@@ -260,6 +379,76 @@ impl AbdLu {
     /// Solve `M x = rhs` in place: `rhs` (row order: left rows, interval rows, right rows)
     /// is overwritten by `x` (block-column order `z_0 … z_{N−1}`).
     pub fn solve_in_place(&self, rhs: &mut [f64]) {
+        macro_rules! fixed {
+            ($(($m:literal, $na:literal) => $w:literal),*) => {
+                match (self.m, self.na) {
+                    $(($m, $na) => self.solve_fixed::<$m, $w, $na>(rhs),)*
+                    _ => self.solve_general(rhs),
+                }
+            };
+        }
+        fixed!((5, 3) => 10, (6, 3) => 12, (11, 6) => 22, (2, 1) => 4, (12, 0) => 24)
+    }
+
+    /// [`Self::solve_in_place`] for block size `M` (`W = 2M`): the same operations in the
+    /// same order as the general kernel, on stack vectors with loop bounds known at compile
+    /// time.
+    fn solve_fixed<const M: usize, const W: usize, const NA: usize>(&self, rhs: &mut [f64]) {
+        debug_assert_eq!((self.m, self.na), (M, NA));
+        let na = NA;
+        let q = na + M;
+        debug_assert_eq!(rhs.len(), self.dim());
+        let mut v = [0.0f64; W];
+        v[..na].copy_from_slice(&rhs[..na]);
+        for i in 0..self.nblocks {
+            v[na..q].copy_from_slice(&rhs[na + i * M..na + (i + 1) * M]);
+            let l = &self.lu[i * q * M..(i + 1) * q * M];
+            let pv = &self.piv[i * M..(i + 1) * M];
+            for c in 0..M {
+                v.swap(c, pv[c]);
+                let vc = v[c];
+                if vc != 0.0 {
+                    for r in c + 1..q {
+                        v[r] -= l[r * M + c] * vc;
+                    }
+                }
+            }
+            rhs[i * M..(i + 1) * M].copy_from_slice(&v[..M]);
+            v.copy_within(M..q, 0);
+        }
+        let off = self.nblocks * M;
+        let mut last_v = [0.0f64; M];
+        last_v[..na].copy_from_slice(&v[..na]);
+        last_v[na..].copy_from_slice(&rhs[off + na..off + M]);
+        apply_lower(&self.last, M, M, &self.last_piv, &mut last_v);
+        upper_solve(&self.last, M, &mut last_v);
+        rhs[off..off + M].copy_from_slice(&last_v);
+        for i in (0..self.nblocks).rev() {
+            let (head, tail) = rhs.split_at_mut((i + 1) * M);
+            let zi: &mut [f64; M] = (&mut head[i * M..]).try_into().expect("block of M entries");
+            let znext: &[f64; M] = tail[..M].try_into().expect("block of M entries");
+            let u = &self.u12[i * M * M..(i + 1) * M * M];
+            for r in 0..M {
+                let s: f64 = u[r * M..(r + 1) * M]
+                    .iter()
+                    .zip(znext)
+                    .map(|(a, b)| a * b)
+                    .sum();
+                zi[r] -= s;
+            }
+            let l = &self.lu[i * q * M..(i + 1) * q * M];
+            for r in (0..M).rev() {
+                let mut s = zi[r];
+                for c in r + 1..M {
+                    s -= l[r * M + c] * zi[c];
+                }
+                zi[r] = s / l[r * M + r];
+            }
+        }
+    }
+
+    /// The general kernel of [`Self::solve_in_place`] (any block size).
+    fn solve_general(&self, rhs: &mut [f64]) {
         let m = self.m;
         let na = self.na;
         let q = na + m;
@@ -394,6 +583,33 @@ mod tests {
                 .fold(0.0, f64::max);
             // Random ABD matrices of this size have condition numbers up to ~1e6.
             assert!(err < 1e-8, "m={m} na={na} nodes={nodes} err={err}");
+        }
+    }
+
+    #[test]
+    fn fixed_size_kernels_are_bitwise_the_general_ones() {
+        let mut seed = 0x0fed_cba9_8765_4321;
+        for &(m, na, nodes) in &[(2, 1, 4), (5, 3, 40), (6, 3, 33), (11, 6, 20), (12, 0, 3)] {
+            let mut a = random_abd(m, na, nodes, &mut seed);
+            // Structural zeros (as in collocation Jacobians) exercise the skipped updates.
+            for (k, v) in a.blocks.iter_mut().enumerate() {
+                if k % 7 == 3 {
+                    *v = 0.0;
+                }
+            }
+            let fixed = a.factor().expect("regular");
+            let general = a.factor_general().expect("regular");
+            assert_eq!(fixed.piv, general.piv, "m={m}");
+            assert_eq!(fixed.last_piv, general.last_piv, "m={m}");
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&fixed.lu), bits(&general.lu), "m={m}");
+            assert_eq!(bits(&fixed.u12), bits(&general.u12), "m={m}");
+            assert_eq!(bits(&fixed.last), bits(&general.last), "m={m}");
+            let b: Vec<f64> = (0..a.dim()).map(|_| rng(&mut seed)).collect();
+            let (mut x1, mut x2) = (b.clone(), b);
+            fixed.solve_in_place(&mut x1);
+            general.solve_general(&mut x2);
+            assert_eq!(bits(&x1), bits(&x2), "m={m}");
         }
     }
 
