@@ -8,7 +8,7 @@
 
 use crate::error::BvpError;
 use crate::problem::{BvpProblem, DataDerivative};
-use crate::solver::{solve, Linearization, Solution, SolverOptions};
+use crate::solver::{solve_linearized, Linearization, Solution, SolverOptions};
 use thiserror::Error;
 
 /// A one-parameter family of boundary-value problems.
@@ -184,10 +184,10 @@ where
                     *v += dl * d;
                 }
                 let next_problem = family.problem(next);
-                match solve(&next_problem, guess, &sopts) {
-                    Ok(new) => {
+                match solve_linearized(&next_problem, guess, &sopts) {
+                    Ok((new, new_lin)) => {
                         let iters = new.newton_iterations;
-                        lin = linearize(next, &new, target, step)?;
+                        lin = new_lin;
                         sol = new;
                         lambda = next;
                         if iters <= 3 {

@@ -49,5 +49,6 @@ pub use continuation::{
 pub use error::BvpError;
 pub use problem::{check_jacobians, BvpProblem, DataDerivative};
 pub use solver::{
-    newton, solve, solve_fixed_mesh, Linearization, Sensitivity, Solution, SolverOptions,
+    newton, solve, solve_fixed_mesh, solve_fixed_mesh_linearized, solve_linearized, Linearization,
+    Sensitivity, Solution, SolverOptions,
 };

@@ -313,6 +313,28 @@ pub fn solve<P: BvpProblem + ?Sized>(
     guess: Solution,
     opts: &SolverOptions,
 ) -> Result<Solution, BvpError> {
+    solve_with_workspace(problem, guess, opts).map(|(sol, _)| sol)
+}
+
+/// [`solve`], and the factored Newton matrix at the solution (for sensitivities or the next
+/// continuation predictor). The collocation residual of the last Newton iteration is reused,
+/// so this costs one Jacobian and one factorization more than [`solve`].
+pub fn solve_linearized<P: BvpProblem + ?Sized>(
+    problem: &P,
+    guess: Solution,
+    opts: &SolverOptions,
+) -> Result<(Solution, Linearization), BvpError> {
+    let (sol, ws) = solve_with_workspace(problem, guess, opts)?;
+    let lin = Linearization::with_workspace(problem, &sol, ws)?;
+    Ok((sol, lin))
+}
+
+/// [`solve`], with the Newton workspace holding the residual evaluation at the solution.
+fn solve_with_workspace<P: BvpProblem + ?Sized>(
+    problem: &P,
+    guess: Solution,
+    opts: &SolverOptions,
+) -> Result<(Solution, Workspace), BvpError> {
     let mut sol = guess;
     let mut total_iters = 0;
     for _round in 0..=opts.max_refinements {
@@ -323,7 +345,7 @@ pub fn solve<P: BvpProblem + ?Sized>(
         sol.max_residual = worst;
         sol.newton_iterations = total_iters;
         if worst <= opts.tol {
-            return Ok(sol);
+            return Ok((sol, ws));
         }
         let x = refine_mesh(&sol.x, &rms, opts.tol);
         if x.len() > opts.max_nodes {
@@ -346,12 +368,32 @@ pub fn solve_fixed_mesh<P: BvpProblem + ?Sized>(
     guess: Solution,
     opts: &SolverOptions,
 ) -> Result<Solution, BvpError> {
+    solve_fixed_mesh_with_workspace(problem, guess, opts).map(|(sol, _)| sol)
+}
+
+/// [`solve_fixed_mesh`] and the factored Newton matrix at the solution (as
+/// [`solve_linearized`]).
+pub fn solve_fixed_mesh_linearized<P: BvpProblem + ?Sized>(
+    problem: &P,
+    guess: Solution,
+    opts: &SolverOptions,
+) -> Result<(Solution, Linearization), BvpError> {
+    let (sol, ws) = solve_fixed_mesh_with_workspace(problem, guess, opts)?;
+    let lin = Linearization::with_workspace(problem, &sol, ws)?;
+    Ok((sol, lin))
+}
+
+fn solve_fixed_mesh_with_workspace<P: BvpProblem + ?Sized>(
+    problem: &P,
+    guess: Solution,
+    opts: &SolverOptions,
+) -> Result<(Solution, Workspace), BvpError> {
     let mut sol = guess;
     let (ws, res, iters) = newton(problem, &mut sol, opts)?;
     let rms = collocation::rms_residuals(problem, &sol.x, &sol.y, &sol.p, &ws, &res);
     sol.max_residual = rms.iter().copied().fold(0.0, f64::max);
     sol.newton_iterations = iters;
-    Ok(sol)
+    Ok((sol, ws))
 }
 
 /// The derivative of a discrete solution with respect to a datum: node values (node-major)
@@ -383,6 +425,15 @@ impl Linearization {
         if !collocation::residual(problem, &sol.x, &sol.y, &sol.p, &mut ws, &mut res) {
             return Err(BvpError::NonFinite);
         }
+        Self::with_workspace(problem, sol, ws)
+    }
+
+    /// As [`Linearization::new`], with `ws` holding [`collocation::residual`] at `sol`.
+    fn with_workspace<P: BvpProblem + ?Sized>(
+        problem: &P,
+        sol: &Solution,
+        mut ws: Workspace,
+    ) -> Result<Self, BvpError> {
         let lu = collocation::jacobian(problem, &sol.x, &sol.y, &sol.p, &mut ws).factor()?;
         Ok(Self {
             x: sol.x.clone(),

@@ -8,8 +8,8 @@ use crate::model::{CellModel, Datum, ModelDerivative, PHI, T, W};
 use crate::symmetric::{mirror, mirror_sensitivity, HalfCellModel, HalfDerivative, MomentResponse};
 use crate::walls::{Cell, Load};
 use turgor_bvp::{
-    continuation, solve_fixed_mesh, BvpProblem, ContinuationError, ContinuationOptions, Family,
-    Linearization, Sensitivity, Solution, SolverOptions, StepScale,
+    continuation, solve_fixed_mesh, solve_fixed_mesh_linearized, BvpProblem, ContinuationError,
+    ContinuationOptions, Family, Linearization, Sensitivity, Solution, SolverOptions, StepScale,
 };
 
 /// Options of a solve.
@@ -646,13 +646,18 @@ fn evaluate<D: Discretization>(
     let mut coarse_sol = coarse.clone();
     let mut coarse_out = measure(&coarse_sol, coarse_lin)?;
     let (fine, fine_out, error_estimate) = loop {
-        let fine = solve_fixed_mesh(
-            disc.problem(),
-            coarse_sol.resample(coarse_sol.bisected_mesh()),
-            &opts.solver(),
-        )
-        .map_err(fail)?;
-        let fine_out = measure(&fine, None)?;
+        let guess = coarse_sol.resample(coarse_sol.bisected_mesh());
+        // The moduli (μ = 0 only) need the factored Newton matrix at the solution.
+        let (fine, fine_out) = if model.moment == 0.0 {
+            let (fine, mut lin) =
+                solve_fixed_mesh_linearized(disc.problem(), guess, &opts.solver()).map_err(fail)?;
+            let out = measure(&fine, Some(&mut lin))?;
+            (fine, out)
+        } else {
+            let fine = solve_fixed_mesh(disc.problem(), guess, &opts.solver()).map_err(fail)?;
+            let out = measure(&fine, None)?;
+            (fine, out)
+        };
         let estimate = difference(&coarse_out, &fine_out) / 5.0;
         if estimate <= opts.error_tol || 2 * fine.nodes() > opts.max_nodes {
             break (fine, fine_out, estimate);
