@@ -20,6 +20,8 @@ use crate::problem::{BvpProblem, DataDerivative};
 pub struct Workspace {
     /// `f` at the nodes, N×n.
     pub f: Vec<f64>,
+    /// The interval midpoints, N−1.
+    pub xmid: Vec<f64>,
     /// `y` at the interval midpoints, (N−1)×n.
     pub ymid: Vec<f64>,
     /// `f` at the interval midpoints, (N−1)×n.
@@ -43,6 +45,7 @@ impl Drop for Workspace {
     fn drop(&mut self) {
         for v in [
             &mut self.f,
+            &mut self.xmid,
             &mut self.ymid,
             &mut self.fmid,
             &mut self.jy_node,
@@ -64,6 +67,7 @@ impl Workspace {
 
     fn ensure(&mut self, nodes: usize, n: usize, k: usize) {
         pool::resize(&mut self.f, nodes * n);
+        pool::resize(&mut self.xmid, nodes - 1);
         pool::resize(&mut self.ymid, (nodes - 1) * n);
         pool::resize(&mut self.fmid, (nodes - 1) * n);
         pool::resize(&mut self.jy_node, nodes * n * n);
@@ -80,8 +84,8 @@ pub fn system_size<P: BvpProblem + ?Sized>(problem: &P, nodes: usize) -> usize {
 }
 
 /// Evaluate the collocation residual in ABD row order (left BCs, then per interval `n`
-/// collocation rows and `k` zero parameter rows, then right BCs). Fills `ws.f`, `ws.ymid`,
-/// `ws.fmid`. Returns `false` if any value is not finite.
+/// collocation rows and `k` zero parameter rows, then right BCs). Fills `ws.f`, `ws.xmid`,
+/// `ws.ymid`, `ws.fmid`. Returns `false` if any value is not finite.
 pub fn residual<P: BvpProblem + ?Sized>(
     problem: &P,
     x: &[f64],
@@ -96,15 +100,7 @@ pub fn residual<P: BvpProblem + ?Sized>(
     let na = problem.n_left();
     let nodes = x.len();
     ws.ensure(nodes, n, k);
-    for i in 0..nodes {
-        problem.rhs(
-            x[i],
-            &y[i * n..(i + 1) * n],
-            p,
-            &mut ws.f[i * n..(i + 1) * n],
-        );
-    }
-    problem.bc_left(&y[..n], p, &mut out[..na]);
+    problem.rhs_batch(x, y, p, &mut ws.f);
     for i in 0..nodes - 1 {
         let h = x[i + 1] - x[i];
         let yi = &y[i * n..(i + 1) * n];
@@ -115,8 +111,17 @@ pub fn residual<P: BvpProblem + ?Sized>(
         for c in 0..n {
             ym[c] = 0.5 * (yi[c] + yj[c]) - 0.125 * h * (fj[c] - fi[c]);
         }
-        let fm = &mut ws.fmid[i * n..(i + 1) * n];
-        problem.rhs(x[i] + 0.5 * h, ym, p, fm);
+        ws.xmid[i] = x[i] + 0.5 * h;
+    }
+    problem.rhs_batch(&ws.xmid, &ws.ymid, p, &mut ws.fmid);
+    problem.bc_left(&y[..n], p, &mut out[..na]);
+    for i in 0..nodes - 1 {
+        let h = x[i + 1] - x[i];
+        let yi = &y[i * n..(i + 1) * n];
+        let yj = &y[(i + 1) * n..(i + 2) * n];
+        let fi = &ws.f[i * n..(i + 1) * n];
+        let fj = &ws.f[(i + 1) * n..(i + 2) * n];
+        let fm = &ws.fmid[i * n..(i + 1) * n];
         let r = &mut out[na + i * m..na + i * m + m];
         for c in 0..n {
             r[c] = yj[c] - yi[c] - h / 6.0 * (fi[c] + 4.0 * fm[c] + fj[c]);
@@ -128,8 +133,8 @@ pub fn residual<P: BvpProblem + ?Sized>(
     out.iter().all(|v| v.is_finite())
 }
 
-/// Assemble the Newton matrix at `(y, p)`. Requires `ws.f`, `ws.ymid` from [`residual`] at
-/// the same point.
+/// Assemble the Newton matrix at `(y, p)`. Requires `ws.f`, `ws.xmid`, `ws.ymid` from
+/// [`residual`] at the same point.
 pub fn jacobian<P: BvpProblem + ?Sized>(
     problem: &P,
     x: &[f64],
@@ -169,13 +174,10 @@ pub fn jacobian<P: BvpProblem + ?Sized>(
         }
     }
 
-    for i in 0..nodes {
-        let jy = &mut ws.jy_node[i * n * n..(i + 1) * n * n];
-        let jp = &mut ws.jp_node[i * n * k..(i + 1) * n * k];
-        jy.fill(0.0);
-        jp.fill(0.0);
-        problem.rhs_jacobian(x[i], &y[i * n..(i + 1) * n], p, jy, jp);
-    }
+    ws.jy_node.fill(0.0);
+    ws.jp_node.fill(0.0);
+    problem.rhs_jacobian_batch(x, y, p, &mut ws.jy_node, &mut ws.jp_node);
+    mid_jacobians(problem, p, ws);
 
     // dym_dyi = I/2 + h/8 Ji ; dym_dyj = I/2 − h/8 Jj ; dym_dp = −h/8 (Fp_j − Fp_i)
     let (t_left, rest) = ws.tmp.split_at_mut(n * n);
@@ -187,11 +189,6 @@ pub fn jacobian<P: BvpProblem + ?Sized>(
         let jj = &ws.jy_node[(i + 1) * n * n..(i + 2) * n * n];
         let pi = &ws.jp_node[i * n * k..(i + 1) * n * k];
         let pj = &ws.jp_node[(i + 1) * n * k..(i + 2) * n * k];
-        let jm = &mut ws.jy_mid[i * n * n..(i + 1) * n * n];
-        let pm = &mut ws.jp_mid[i * n * k..(i + 1) * n * k];
-        jm.fill(0.0);
-        pm.fill(0.0);
-        problem.rhs_jacobian(x[i] + 0.5 * h, &ws.ymid[i * n..(i + 1) * n], p, jm, pm);
         let jm = &ws.jy_mid[i * n * n..(i + 1) * n * n];
         let pm = &ws.jp_mid[i * n * k..(i + 1) * n * k];
         // t_left = Jm (I/2 + h/8 Ji), t_right = Jm (I/2 − h/8 Jj), t_p = Jm dym_dp
@@ -246,12 +243,19 @@ pub fn jacobian<P: BvpProblem + ?Sized>(
             row[m + n + r] = 1.0;
         }
     }
-    ws.mid_jacobians_valid = true;
     a
 }
 
+/// `∂f/∂y`, `∂f/∂p` at the interval midpoints of the last [`residual`] into `ws`.
+fn mid_jacobians<P: BvpProblem + ?Sized>(problem: &P, p: &[f64], ws: &mut Workspace) {
+    ws.jy_mid.fill(0.0);
+    ws.jp_mid.fill(0.0);
+    problem.rhs_jacobian_batch(&ws.xmid, &ws.ymid, p, &mut ws.jy_mid, &mut ws.jp_mid);
+    ws.mid_jacobians_valid = true;
+}
+
 /// `∂F/∂q` of the collocation system with respect to one datum `q`, in ABD row order.
-/// Requires `ws.f`, `ws.ymid` from [`residual`] at the same point.
+/// Requires `ws.xmid`, `ws.ymid` from [`residual`] at the same point.
 pub fn data_derivative<P: BvpProblem + ?Sized, D: DataDerivative + ?Sized>(
     problem: &P,
     d: &D,
@@ -268,27 +272,16 @@ pub fn data_derivative<P: BvpProblem + ?Sized, D: DataDerivative + ?Sized>(
     let mut out = vec![0.0; nodes * m];
     d.bc_left_dq(&y[..n], p, &mut out[..na]);
     let mut fq = vec![0.0; nodes * n];
-    for i in 0..nodes {
-        d.rhs_dq(x[i], &y[i * n..(i + 1) * n], p, &mut fq[i * n..(i + 1) * n]);
+    d.rhs_dq_batch(x, y, p, &mut fq);
+    let mut fq_mid = vec![0.0; (nodes - 1) * n];
+    d.rhs_dq_batch(&ws.xmid, &ws.ymid, p, &mut fq_mid);
+    if !(ws.mid_jacobians_valid && ws.jy_mid.len() == (nodes - 1) * n * n) {
+        mid_jacobians(problem, p, ws);
     }
-    let mut jy = vec![0.0; n * n];
-    let mut jp = vec![0.0; n * k];
-    let mut fqm = vec![0.0; n];
-    let cached = ws.mid_jacobians_valid && ws.jy_mid.len() == (nodes - 1) * n * n;
     for i in 0..nodes - 1 {
         let h = x[i + 1] - x[i];
-        let ym = &ws.ymid[i * n..(i + 1) * n];
-        let xm = x[i] + 0.5 * h;
-        let jm: &[f64] = if cached {
-            &ws.jy_mid[i * n * n..(i + 1) * n * n]
-        } else {
-            jy.fill(0.0);
-            jp.fill(0.0);
-            problem.rhs_jacobian(xm, ym, p, &mut jy, &mut jp);
-            &jy
-        };
-        fqm.fill(0.0);
-        d.rhs_dq(xm, ym, p, &mut fqm);
+        let jm = &ws.jy_mid[i * n * n..(i + 1) * n * n];
+        let fqm = &fq_mid[i * n..(i + 1) * n];
         let fi = &fq[i * n..(i + 1) * n];
         let fj = &fq[(i + 1) * n..(i + 2) * n];
         let r = &mut out[na + i * m..na + i * m + n];
@@ -354,10 +347,22 @@ pub fn rms_residuals<P: BvpProblem + ?Sized>(
     let na = problem.n_left();
     let nodes = x.len();
     let mut out = Vec::with_capacity(nodes - 1);
-    let mut v = vec![0.0; n];
-    let mut d = vec![0.0; n];
-    let mut fv = vec![0.0; n];
+    // The interpolant and its derivative at the two interior Lobatto points of every interval.
     let s = 0.5 * (3.0f64 / 7.0).sqrt();
+    let npts = 2 * (nodes - 1);
+    let mut pts = Vec::with_capacity(npts);
+    let mut v = vec![0.0; npts * n];
+    let mut d = vec![0.0; npts * n];
+    for i in 0..nodes - 1 {
+        let h = x[i + 1] - x[i];
+        for (j, t) in [0.5 - s, 0.5 + s].into_iter().enumerate() {
+            let q = (2 * i + j) * n;
+            hermite(x, y, &ws.f, n, i, t, &mut v[q..q + n], &mut d[q..q + n]);
+            pts.push(x[i] + t * h);
+        }
+    }
+    let mut fv = vec![0.0; npts * n];
+    problem.rhs_batch(&pts, &v, p, &mut fv);
     for i in 0..nodes - 1 {
         let h = x[i + 1] - x[i];
         let mut rmid = 0.0;
@@ -366,12 +371,11 @@ pub fn rms_residuals<P: BvpProblem + ?Sized>(
             rmid += r * r;
         }
         let mut rs = [0.0; 2];
-        for (j, t) in [0.5 - s, 0.5 + s].into_iter().enumerate() {
-            hermite(x, y, &ws.f, n, i, t, &mut v, &mut d);
-            problem.rhs(x[i] + t * h, &v, p, &mut fv);
+        for (j, r2) in rs.iter_mut().enumerate() {
+            let q = (2 * i + j) * n;
             for c in 0..n {
-                let r = (d[c] - fv[c]) / (1.0 + fv[c].abs());
-                rs[j] += r * r;
+                let r = (d[q + c] - fv[q + c]) / (1.0 + fv[q + c].abs());
+                *r2 += r * r;
             }
         }
         out.push((0.5 * (32.0 / 45.0 * rmid + 49.0 / 90.0 * (rs[0] + rs[1]))).sqrt());

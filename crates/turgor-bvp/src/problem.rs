@@ -42,6 +42,39 @@ pub trait BvpProblem {
     /// `∂g_b/∂y(b)` and `∂g_b/∂p`. Both buffers arrive zeroed.
     fn bc_right_jacobian(&self, yb: &[f64], p: &[f64], dgdy: &mut [f64], dgdp: &mut [f64]);
 
+    /// `f` at the points `s` (ascending), all with the parameters `p`: `y` and `f` hold `n`
+    /// entries per point, point after point. The collocation evaluates all mesh nodes with one
+    /// call and all interval midpoints with another (as scipy's vectorised `fun`). The default
+    /// calls [`Self::rhs`] per point; override it when `f` needs set-up that depends on `p`
+    /// only (loads from closing relations, a table walk…).
+    fn rhs_batch(&self, s: &[f64], y: &[f64], p: &[f64], f: &mut [f64]) {
+        let n = self.n_states();
+        for (j, &sj) in s.iter().enumerate() {
+            self.rhs(sj, &y[j * n..(j + 1) * n], p, &mut f[j * n..(j + 1) * n]);
+        }
+    }
+    /// [`Self::rhs_jacobian`] at the points `s` (ascending, as [`Self::rhs_batch`]): `n × n`
+    /// and `n × k` blocks per point, point after point, arriving zeroed.
+    fn rhs_jacobian_batch(
+        &self,
+        s: &[f64],
+        y: &[f64],
+        p: &[f64],
+        dfdy: &mut [f64],
+        dfdp: &mut [f64],
+    ) {
+        let (n, k) = (self.n_states(), self.n_params());
+        for (j, &sj) in s.iter().enumerate() {
+            self.rhs_jacobian(
+                sj,
+                &y[j * n..(j + 1) * n],
+                p,
+                &mut dfdy[j * n * n..(j + 1) * n * n],
+                &mut dfdp[j * n * k..(j + 1) * n * k],
+            );
+        }
+    }
+
     /// Number of boundary rows at the right end.
     fn n_right(&self) -> usize {
         self.n_states() + self.n_params() - self.n_left()
@@ -55,6 +88,14 @@ pub trait BvpProblem {
 pub trait DataDerivative {
     /// `∂f/∂q` at `(s, y, p)` (n entries, arrive zeroed).
     fn rhs_dq(&self, s: f64, y: &[f64], p: &[f64], out: &mut [f64]);
+    /// [`Self::rhs_dq`] at the points `s` (ascending, as [`BvpProblem::rhs_batch`]): `n`
+    /// entries of `y` and of `out` per point (`n = out.len() / s.len()`), arriving zeroed.
+    fn rhs_dq_batch(&self, s: &[f64], y: &[f64], p: &[f64], out: &mut [f64]) {
+        let n = out.len() / s.len().max(1);
+        for (j, &sj) in s.iter().enumerate() {
+            self.rhs_dq(sj, &y[j * n..(j + 1) * n], p, &mut out[j * n..(j + 1) * n]);
+        }
+    }
     /// `∂g_a/∂q` (n_left entries, arrive zeroed).
     fn bc_left_dq(&self, ya: &[f64], p: &[f64], out: &mut [f64]);
     /// `∂g_b/∂q` (n_right entries, arrive zeroed).

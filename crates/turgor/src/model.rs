@@ -361,39 +361,56 @@ impl BvpProblem for CellModel {
         6
     }
 
-    fn rhs(&self, _s: f64, y: &[f64], p: &[f64], f: &mut [f64]) {
+    fn rhs(&self, s: f64, y: &[f64], p: &[f64], f: &mut [f64]) {
+        self.rhs_batch(&[s], y, p, f);
+    }
+
+    /// The loads depend on the parameters only: computed once per batch.
+    fn rhs_batch(&self, _s: &[f64], y: &[f64], p: &[f64], f: &mut [f64]) {
         let (t, n) = self.loads(p);
-        for i in 0..2 {
-            let (tt, nn) = (t[i], n[i]);
-            wall_rhs(
-                &self.walls[i],
-                self.pressure,
-                tt,
-                nn,
-                &y[4 * i..4 * i + 4],
-                &mut f[4 * i..4 * i + 4],
-            );
+        for (y, f) in y.chunks_exact(N_STATES).zip(f.chunks_exact_mut(N_STATES)) {
+            for i in 0..2 {
+                let (y, f) = (&y[4 * i..4 * i + 4], &mut f[4 * i..4 * i + 4]);
+                wall_rhs(&self.walls[i], self.pressure, t[i], n[i], y, f);
+            }
         }
     }
 
-    fn rhs_jacobian(&self, _s: f64, y: &[f64], p: &[f64], dfdy: &mut [f64], dfdp: &mut [f64]) {
+    fn rhs_jacobian(&self, s: f64, y: &[f64], p: &[f64], dfdy: &mut [f64], dfdp: &mut [f64]) {
+        self.rhs_jacobian_batch(&[s], y, p, dfdy, dfdp);
+    }
+
+    fn rhs_jacobian_batch(
+        &self,
+        _s: &[f64],
+        y: &[f64],
+        p: &[f64],
+        dfdy: &mut [f64],
+        dfdp: &mut [f64],
+    ) {
         let forces = self.forces(p);
         let n = N_STATES;
-        for i in 0..2 {
-            let o = 4 * i;
-            let (d_t, d_n, _) = wall_jacobian(
-                &self.walls[i],
-                self.pressure,
-                forces.t[i],
-                forces.n[i],
-                &y[o..o + 4],
-                &mut dfdy[o * n..],
-                n,
-                o,
-            );
-            for r in 0..4 {
-                for j in 0..3 {
-                    dfdp[(o + r) * N_PARAMS + j] = forces.param_rate(i, &d_t, &d_n, r, j);
+        let points = y
+            .chunks_exact(n)
+            .zip(dfdy.chunks_exact_mut(n * n))
+            .zip(dfdp.chunks_exact_mut(n * N_PARAMS));
+        for ((y, dfdy), dfdp) in points {
+            for i in 0..2 {
+                let o = 4 * i;
+                let (d_t, d_n, _) = wall_jacobian(
+                    &self.walls[i],
+                    self.pressure,
+                    forces.t[i],
+                    forces.n[i],
+                    &y[o..o + 4],
+                    &mut dfdy[o * n..],
+                    n,
+                    o,
+                );
+                for r in 0..4 {
+                    for j in 0..3 {
+                        dfdp[(o + r) * N_PARAMS + j] = forces.param_rate(i, &d_t, &d_n, r, j);
+                    }
                 }
             }
         }
@@ -469,17 +486,17 @@ pub struct ModelDerivative {
 }
 
 impl DataDerivative for ModelDerivative {
-    fn rhs_dq(&self, _s: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
+    fn rhs_dq(&self, s: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
+        self.rhs_dq_batch(&[s], y, p, out);
+    }
+
+    fn rhs_dq_batch(&self, _s: &[f64], y: &[f64], p: &[f64], out: &mut [f64]) {
         let forces = self.model.forces(p);
-        for i in 0..2 {
-            wall_data_derivative(
-                &self.model,
-                self.datum,
-                &forces,
-                i,
-                &y[4 * i..4 * i + 4],
-                &mut out[4 * i..4 * i + 4],
-            );
+        for (y, out) in y.chunks_exact(N_STATES).zip(out.chunks_exact_mut(N_STATES)) {
+            for i in 0..2 {
+                let (y, out) = (&y[4 * i..4 * i + 4], &mut out[4 * i..4 * i + 4]);
+                wall_data_derivative(&self.model, self.datum, &forces, i, y, out);
+            }
         }
     }
 

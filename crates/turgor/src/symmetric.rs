@@ -68,27 +68,43 @@ impl BvpProblem for HalfCellModel {
         3
     }
 
-    fn rhs(&self, _s: f64, y: &[f64], p: &[f64], f: &mut [f64]) {
-        let (t, n) = self.full.loads(&Self::full_params(p));
-        wall_rhs(&self.full.walls[0], self.full.pressure, t[0], n[0], y, f);
+    fn rhs(&self, s: f64, y: &[f64], p: &[f64], f: &mut [f64]) {
+        self.rhs_batch(&[s], y, p, f);
     }
 
-    fn rhs_jacobian(&self, _s: f64, y: &[f64], p: &[f64], dfdy: &mut [f64], dfdp: &mut [f64]) {
+    /// The loads depend on the parameters only: computed once per batch.
+    fn rhs_batch(&self, _s: &[f64], y: &[f64], p: &[f64], f: &mut [f64]) {
+        let (t, n) = self.full.loads(&Self::full_params(p));
+        for (y, f) in y.chunks_exact(4).zip(f.chunks_exact_mut(4)) {
+            wall_rhs(&self.full.walls[0], self.full.pressure, t[0], n[0], y, f);
+        }
+    }
+
+    fn rhs_jacobian(&self, s: f64, y: &[f64], p: &[f64], dfdy: &mut [f64], dfdp: &mut [f64]) {
+        self.rhs_jacobian_batch(&[s], y, p, dfdy, dfdp);
+    }
+
+    fn rhs_jacobian_batch(
+        &self,
+        _s: &[f64],
+        y: &[f64],
+        p: &[f64],
+        dfdy: &mut [f64],
+        dfdp: &mut [f64],
+    ) {
         let m = &self.full;
         let forces = m.forces(&Self::full_params(p));
-        let (d_t, d_n, _) = wall_jacobian(
-            &m.walls[0],
-            m.pressure,
-            forces.t[0],
-            forces.n[0],
-            y,
-            dfdy,
-            4,
-            0,
-        );
-        for r in 0..4 {
-            for (j, full) in [(HW, W), (HT, T)] {
-                dfdp[r * 2 + j] = forces.param_rate(0, &d_t, &d_n, r, full);
+        let points = y
+            .chunks_exact(4)
+            .zip(dfdy.chunks_exact_mut(16))
+            .zip(dfdp.chunks_exact_mut(8));
+        for ((y, dfdy), dfdp) in points {
+            let (t, n) = (forces.t[0], forces.n[0]);
+            let (d_t, d_n, _) = wall_jacobian(&m.walls[0], m.pressure, t, n, y, dfdy, 4, 0);
+            for r in 0..4 {
+                for (j, full) in [(HW, W), (HT, T)] {
+                    dfdp[r * 2 + j] = forces.param_rate(0, &d_t, &d_n, r, full);
+                }
             }
         }
     }
@@ -134,10 +150,15 @@ pub struct HalfDerivative {
 }
 
 impl DataDerivative for HalfDerivative {
-    fn rhs_dq(&self, _s: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
+    fn rhs_dq(&self, s: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
+        self.rhs_dq_batch(&[s], y, p, out);
+    }
+    fn rhs_dq_batch(&self, _s: &[f64], y: &[f64], p: &[f64], out: &mut [f64]) {
         let m = &self.model.full;
         let forces = m.forces(&HalfCellModel::full_params(p));
-        wall_data_derivative(m, self.datum, &forces, 0, y, out);
+        for (y, out) in y.chunks_exact(4).zip(out.chunks_exact_mut(4)) {
+            wall_data_derivative(m, self.datum, &forces, 0, y, out);
+        }
     }
     fn bc_left_dq(&self, _ya: &[f64], _p: &[f64], _out: &mut [f64]) {}
     fn bc_right_dq(&self, _yb: &[f64], p: &[f64], out: &mut [f64]) {
@@ -249,6 +270,32 @@ impl<'a> MomentResponse<'a> {
         self.linearise(&yb)
     }
 
+    /// The linearisations at ascending points `s` (as the collocation asks for them): the
+    /// table is walked once instead of searched per point; points off the table (or out of
+    /// order) fall back to [`Self::linearisation`].
+    fn linearisations<'s>(&'s self, s: &'s [f64]) -> impl Iterator<Item = Linearised> + 's {
+        let x = &self.base.x;
+        let at = move |k: usize| {
+            let i = k / 2;
+            if k % 2 == 0 {
+                x[i]
+            } else {
+                x[i] + 0.5 * (x[i + 1] - x[i])
+            }
+        };
+        let mut k = 0;
+        s.iter().map(move |&sj| {
+            while k < self.table.len() && at(k) < sj {
+                k += 1;
+            }
+            if k < self.table.len() && at(k) == sj {
+                self.table[k]
+            } else {
+                self.linearisation(sj)
+            }
+        })
+    }
+
     /// `(J, ∂f/∂φ, ∂f/∂μ)` of the top wall at the base state `yb`.
     fn linearise(&self, yb: &[f64]) -> Linearised {
         let m = &self.full;
@@ -287,16 +334,37 @@ impl BvpProblem for MomentResponse<'_> {
     }
 
     fn rhs(&self, s: f64, y: &[f64], p: &[f64], f: &mut [f64]) {
-        let (j, jphi, _) = self.linearisation(s);
-        for r in 0..4 {
-            f[r] = (0..4).map(|c| j[r * 4 + c] * y[c]).sum::<f64>() + jphi[r] * p[0];
+        self.rhs_batch(&[s], y, p, f);
+    }
+
+    fn rhs_batch(&self, s: &[f64], y: &[f64], p: &[f64], f: &mut [f64]) {
+        let points = self
+            .linearisations(s)
+            .zip(y.chunks_exact(4).zip(f.chunks_exact_mut(4)));
+        for ((j, jphi, _), (y, f)) in points {
+            for r in 0..4 {
+                f[r] = (0..4).map(|c| j[r * 4 + c] * y[c]).sum::<f64>() + jphi[r] * p[0];
+            }
         }
     }
 
-    fn rhs_jacobian(&self, s: f64, _y: &[f64], _p: &[f64], dfdy: &mut [f64], dfdp: &mut [f64]) {
-        let (j, jphi, _) = self.linearisation(s);
-        dfdy.copy_from_slice(&j);
-        dfdp.copy_from_slice(&jphi);
+    fn rhs_jacobian(&self, s: f64, y: &[f64], p: &[f64], dfdy: &mut [f64], dfdp: &mut [f64]) {
+        self.rhs_jacobian_batch(&[s], y, p, dfdy, dfdp);
+    }
+
+    fn rhs_jacobian_batch(
+        &self,
+        s: &[f64],
+        _y: &[f64],
+        _p: &[f64],
+        dfdy: &mut [f64],
+        dfdp: &mut [f64],
+    ) {
+        let blocks = dfdy.chunks_exact_mut(16).zip(dfdp.chunks_exact_mut(4));
+        for ((j, jphi, _), (dfdy, dfdp)) in self.linearisations(s).zip(blocks) {
+            dfdy.copy_from_slice(&j);
+            dfdp.copy_from_slice(&jphi);
+        }
     }
 
     fn bc_left(&self, ya: &[f64], p: &[f64], g: &mut [f64]) {
@@ -329,8 +397,13 @@ impl BvpProblem for MomentResponse<'_> {
 struct MomentForcing<'r, 'a>(&'r MomentResponse<'a>);
 
 impl DataDerivative for MomentForcing<'_, '_> {
-    fn rhs_dq(&self, s: f64, _y: &[f64], _p: &[f64], out: &mut [f64]) {
-        out.copy_from_slice(&self.0.linearisation(s).2);
+    fn rhs_dq(&self, s: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
+        self.rhs_dq_batch(&[s], y, p, out);
+    }
+    fn rhs_dq_batch(&self, s: &[f64], _y: &[f64], _p: &[f64], out: &mut [f64]) {
+        for ((_, _, fmu), out) in self.0.linearisations(s).zip(out.chunks_exact_mut(4)) {
+            out.copy_from_slice(&fmu);
+        }
     }
     fn bc_left_dq(&self, _ya: &[f64], _p: &[f64], _out: &mut [f64]) {}
     fn bc_right_dq(&self, _yb: &[f64], _p: &[f64], _out: &mut [f64]) {}
