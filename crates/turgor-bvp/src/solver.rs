@@ -269,6 +269,15 @@ pub fn newton<P: BvpProblem + ?Sized>(
                         sol.f.copy_from_slice(&ws.f);
                         return Ok((ws, res, it + 1));
                     }
+                    if lambda == 1.0 && ns <= CHORD_CONTRACTION * nrm {
+                        // Fast contraction: continue with simplified-Newton (chord) steps on
+                        // this factorization while they keep contracting that fast; a chord
+                        // step costs a residual and a solve instead of a new Jacobian and LU.
+                        if chord_steps(problem, sol, &lu, simp, ns, &w, opts, &mut ws, &mut res)? {
+                            sol.f.copy_from_slice(&ws.f);
+                            return Ok((ws, res, it + 1));
+                        }
+                    }
                     break;
                 }
             }
@@ -286,6 +295,64 @@ pub fn newton<P: BvpProblem + ?Sized>(
         iterations: opts.max_newton_iterations,
         step_norm: last,
     })
+}
+
+/// Chord steps are continued while each simplified-Newton correction is at most this fraction
+/// of the previous one (the Jacobian of the factorization is then close enough to the current
+/// one that re-factoring would not pay).
+const CHORD_CONTRACTION: f64 = 0.1;
+
+/// Simplified-Newton steps with the factorization `lu`, starting by applying `step` (of norm
+/// `norm`) to `sol`, whose residual is in `res`/`ws`. Returns `Ok(true)` when converged
+/// (`sol`, `res`, `ws` at the converged point), `Ok(false)` when the contraction slowed down
+/// (`sol` at the last point whose correction contracted, `res`/`ws` evaluated there).
+#[allow(clippy::too_many_arguments)]
+fn chord_steps<P: BvpProblem + ?Sized>(
+    problem: &P,
+    sol: &mut Solution,
+    lu: &AbdLu,
+    mut step: Vec<f64>,
+    mut norm: f64,
+    w: &[f64],
+    opts: &SolverOptions,
+    ws: &mut Workspace,
+    res: &mut [f64],
+) -> Result<bool, BvpError> {
+    let k = problem.n_params();
+    let (mut y0, mut p0) = (sol.y.clone(), sol.p.clone());
+    loop {
+        y0.copy_from_slice(&sol.y);
+        p0.copy_from_slice(&sol.p);
+        apply_step(sol, &step, k, 1.0);
+        let finite = collocation::residual(problem, &sol.x, &sol.y, &sol.p, ws, res);
+        let mut next: Vec<f64> = res.iter().map(|v| -v).collect();
+        let ns = if finite {
+            lu.solve_in_place(&mut next);
+            weighted_norm(&next, w)
+        } else {
+            f64::INFINITY
+        };
+        if ns.is_finite() && ns < opts.newton_tol {
+            apply_step(sol, &next, k, 1.0);
+            if !collocation::residual(problem, &sol.x, &sol.y, &sol.p, ws, res) {
+                return Err(BvpError::NonFinite);
+            }
+            return Ok(true);
+        }
+        if !(ns.is_finite() && ns <= CHORD_CONTRACTION * norm) {
+            if !(ns.is_finite() && ns < norm) {
+                // Not even monotone: back to the last point, and its residual.
+                sol.y.copy_from_slice(&y0);
+                sol.p.copy_from_slice(&p0);
+                if !collocation::residual(problem, &sol.x, &sol.y, &sol.p, ws, res) {
+                    return Err(BvpError::NonFinite);
+                }
+            }
+            return Ok(false);
+        }
+        step = next;
+        norm = ns;
+    }
 }
 
 /// Insert nodes where the residual exceeds `tol`: one where it is below `100 tol`, two
