@@ -254,7 +254,18 @@ fn mid_jacobians<P: BvpProblem + ?Sized>(problem: &P, p: &[f64], ws: &mut Worksp
     ws.mid_jacobians_valid = true;
 }
 
-/// `∂F/∂q` of the collocation system with respect to one datum `q`, in ABD row order.
+/// `∂F/∂q` of the collocation system (in ABD row order), with the `∂f/∂q` it was built from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DataTerms {
+    /// `∂F/∂q`, ABD row order.
+    pub rows: Vec<f64>,
+    /// `∂f/∂q` at the nodes, node-major.
+    pub at_nodes: Vec<f64>,
+    /// `∂f/∂q` at the interval midpoints (stage values), interval-major.
+    pub at_midpoints: Vec<f64>,
+}
+
+/// `∂F/∂q` of the collocation system with respect to one datum `q`.
 /// Requires `ws.xmid`, `ws.ymid` from [`residual`] at the same point.
 pub fn data_derivative<P: BvpProblem + ?Sized, D: DataDerivative + ?Sized>(
     problem: &P,
@@ -263,7 +274,7 @@ pub fn data_derivative<P: BvpProblem + ?Sized, D: DataDerivative + ?Sized>(
     y: &[f64],
     p: &[f64],
     ws: &mut Workspace,
-) -> Vec<f64> {
+) -> DataTerms {
     let n = problem.n_states();
     let k = problem.n_params();
     let m = n + k;
@@ -296,7 +307,84 @@ pub fn data_derivative<P: BvpProblem + ?Sized, D: DataDerivative + ?Sized>(
     }
     let off = na + (nodes - 1) * m;
     d.bc_right_dq(&y[(nodes - 1) * n..], p, &mut out[off..]);
-    out
+    DataTerms {
+        rows: out,
+        at_nodes: fq,
+        at_midpoints: fq_mid,
+    }
+}
+
+/// The derivative, along a solution derivative `(dy, dp)` with respect to a datum `q`, of the
+/// discrete solution's slopes and stages: `df_i = J_i dy_i + J_p,i dp + ∂f/∂q` at the nodes,
+/// the stage value `dy_m = (dy_i + dy_{i+1})/2 − h/8 (df_{i+1} − df_i)` and
+/// `df_m = J_m dy_m + J_p,m dp + ∂f/∂q` at the midpoints (`terms` from [`data_derivative`];
+/// `ws` from the [`jacobian`] at the same point).
+pub fn stage_derivatives(
+    x: &[f64],
+    n: usize,
+    k: usize,
+    dy: &[f64],
+    dp: &[f64],
+    terms: &DataTerms,
+    ws: &Workspace,
+) -> StageDerivatives {
+    let nodes = x.len();
+    let tangent = |jy: &[f64], jp: &[f64], dy: &[f64], fq: &[f64], out: &mut [f64]| {
+        for (r, o) in out.iter_mut().enumerate() {
+            let mut s = fq[r];
+            for (a, b) in jy[r * n..(r + 1) * n].iter().zip(dy) {
+                s += a * b;
+            }
+            for (a, b) in jp[r * k..(r + 1) * k].iter().zip(dp) {
+                s += a * b;
+            }
+            *o = s;
+        }
+    };
+    let mut df = vec![0.0; nodes * n];
+    for i in 0..nodes {
+        let (a, b) = (i * n, (i + 1) * n);
+        tangent(
+            &ws.jy_node[a * n..b * n],
+            &ws.jp_node[i * n * k..(i + 1) * n * k],
+            &dy[a..b],
+            &terms.at_nodes[a..b],
+            &mut df[a..b],
+        );
+    }
+    let mut dym = vec![0.0; (nodes - 1) * n];
+    let mut dfm = vec![0.0; (nodes - 1) * n];
+    for i in 0..nodes - 1 {
+        let h = x[i + 1] - x[i];
+        let (a, b) = (i * n, (i + 1) * n);
+        for c in 0..n {
+            dym[a + c] = 0.5 * (dy[a + c] + dy[b + c]) - 0.125 * h * (df[b + c] - df[a + c]);
+        }
+        tangent(
+            &ws.jy_mid[a * n..b * n],
+            &ws.jp_mid[i * n * k..(i + 1) * n * k],
+            &dym[a..b],
+            &terms.at_midpoints[a..b],
+            &mut dfm[a..b],
+        );
+    }
+    StageDerivatives {
+        df,
+        dymid: dym,
+        dfmid: dfm,
+    }
+}
+
+/// The derivative of a discrete solution's slopes and midpoint stages along a solution
+/// derivative ([`stage_derivatives`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StageDerivatives {
+    /// `d f(s_i, y_i, p; q)/dq` at the nodes, node-major.
+    pub df: Vec<f64>,
+    /// The derivative of the midpoint stage values `y_m` of every interval, interval-major.
+    pub dymid: Vec<f64>,
+    /// `d f(s_m, y_m, p; q)/dq` at the interval midpoints, interval-major.
+    pub dfmid: Vec<f64>,
 }
 
 /// Cubic Hermite interpolation of `(y, f)` on interval `i` at relative position `t ∈ [0, 1]`:

@@ -43,6 +43,7 @@ mod pool;
 pub mod problem;
 pub mod solver;
 
+pub use collocation::StageDerivatives;
 pub use continuation::{
     continuation, ContinuationError, ContinuationFailure, ContinuationOptions, Family, StepScale,
 };

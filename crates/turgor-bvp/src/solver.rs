@@ -2,7 +2,7 @@
 //! refinement, uniform bisection for global error estimates, and exact sensitivities.
 
 use crate::abd::AbdLu;
-use crate::collocation::{self, Workspace};
+use crate::collocation::{self, StageDerivatives, Workspace};
 use crate::error::BvpError;
 use crate::problem::{BvpProblem, DataDerivative};
 
@@ -517,22 +517,48 @@ impl Linearization {
         problem: &P,
         d: &D,
     ) -> Sensitivity {
+        self.sensitivity_terms(problem, d).0
+    }
+
+    /// [`Self::sensitivity`] and the derivatives of the solution's slopes and midpoint stages
+    /// along it (for exact derivatives of functionals computed by the collocation quadrature).
+    pub fn sensitivity_with_stages<P: BvpProblem + ?Sized, D: DataDerivative + ?Sized>(
+        &mut self,
+        problem: &P,
+        d: &D,
+    ) -> (Sensitivity, StageDerivatives) {
+        let (sens, terms) = self.sensitivity_terms(problem, d);
+        let (n, k) = (problem.n_states(), problem.n_params());
+        let stages =
+            collocation::stage_derivatives(&self.x, n, k, &sens.dy, &sens.dp, &terms, &self.ws);
+        (sens, stages)
+    }
+
+    fn sensitivity_terms<P: BvpProblem + ?Sized, D: DataDerivative + ?Sized>(
+        &mut self,
+        problem: &P,
+        d: &D,
+    ) -> (Sensitivity, collocation::DataTerms) {
         let n = problem.n_states();
         let k = problem.n_params();
         let m = n + k;
-        let mut rhs =
+        let terms =
             collocation::data_derivative(problem, d, &self.x, &self.y, &self.p, &mut self.ws);
-        rhs.iter_mut().for_each(|v| *v = -*v);
+        let mut rhs: Vec<f64> = terms.rows.iter().map(|v| -v).collect();
         self.lu.solve_in_place(&mut rhs);
         let nodes = self.x.len();
         let mut dy = vec![0.0; nodes * n];
         for i in 0..nodes {
             dy[i * n..(i + 1) * n].copy_from_slice(&rhs[i * m..i * m + n]);
         }
-        Sensitivity {
-            dy,
-            dp: rhs[n..m].to_vec(),
-        }
+        let dp = rhs[n..m].to_vec();
+        (Sensitivity { dy, dp }, terms)
+    }
+
+    /// The stage values `y_m` at the interval midpoints and `f` there, of the solution this
+    /// linearization was built at (interval-major).
+    pub fn stages(&self) -> (&[f64], &[f64]) {
+        (&self.ws.ymid, &self.ws.fmid)
     }
 }
 

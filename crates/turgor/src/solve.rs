@@ -5,11 +5,15 @@ use crate::equilibrium::{scalars, shape, Scalars, Shape};
 use crate::error::{ConvergenceError, Error, InputError};
 use crate::flaccid::{flaccid_guess, flaccid_state};
 use crate::model::{CellModel, Datum, ModelDerivative, PHI, T, W};
-use crate::symmetric::{mirror, mirror_sensitivity, HalfCellModel, HalfDerivative, MomentResponse};
+use crate::symmetric::{
+    mirror, mirror_sensitivity, mirror_stages, reflect, HalfCellModel, HalfDerivative,
+    MomentResponse,
+};
 use crate::walls::{Cell, Load};
 use turgor_bvp::{
     continuation, solve_fixed_mesh, solve_fixed_mesh_linearized, BvpProblem, ContinuationError,
-    ContinuationOptions, Family, Linearization, Sensitivity, Solution, SolverOptions, StepScale,
+    ContinuationOptions, Family, Linearization, Sensitivity, Solution, SolverOptions,
+    StageDerivatives, StepScale,
 };
 
 /// Options of a solve.
@@ -374,16 +378,26 @@ impl Discretization for WholeCell {
             )
         };
         let dm = sens(Datum::Moment);
-        let dp = sens(Datum::Pressure);
         let dt = sens(Datum::Tension);
-        Ok(Moduli::new(
+        let pressure = ModelDerivative {
+            model: *model,
+            datum: Datum::Pressure,
+        };
+        let (dp, stages) = lin.sensitivity_with_stages(model, &pressure);
+        let da_dp = area_rate(
             model,
             sol,
+            &dp,
+            &stages,
+            lin.stages(),
+            &[(0, 1.0), (1, 1.0)],
+        );
+        Ok(Moduli::new(
             area,
             kappa_rate(&sol.p, &dm.dp),
-            &dp,
+            da_dp,
+            sol.p[W],
             dt.dp[W],
-            &[(0, 1.0), (1, 1.0)],
         ))
     }
 }
@@ -407,32 +421,23 @@ impl Discretization for MirroredCell {
         lin: &mut Linearization,
     ) -> Result<Moduli, Error> {
         let half = &self.0;
-        let mut sens = |datum| {
-            lin.sensitivity(
-                half,
-                &HalfDerivative {
-                    model: *half,
-                    datum,
-                },
-            )
+        let datum = |datum| HalfDerivative {
+            model: *half,
+            datum,
         };
-        let dp = mirror_sensitivity(&sens(Datum::Pressure));
-        let dt = mirror_sensitivity(&sens(Datum::Tension));
+        let (dp, stages) = lin.sensitivity_with_stages(half, &datum(Datum::Pressure));
+        let (dp, stages) = (mirror_sensitivity(&dp), mirror_stages(&stages));
+        let dt = mirror_sensitivity(&lin.sensitivity(half, &datum(Datum::Tension)));
         // The moment response is antisymmetric: only φ moves at first order (δw = δt = 0).
         let dphi = MomentResponse::new(half, sol)
             .dphi_dmu()
             .map_err(|cause| singular_state(half.full.pressure, full.max_residual, cause))?;
         let dkappa = kappa_rate(&full.p, &[0.0, dphi, 0.0]);
         // Both walls contribute equally to dA/dp of the symmetric perturbation.
-        Ok(Moduli::new(
-            &half.full,
-            full,
-            area,
-            dkappa,
-            &dp,
-            dt.dp[W],
-            &[(0, 2.0)],
-        ))
+        let (ymid, fmid) = lin.stages();
+        let (ymid, fmid) = (reflect(ymid), reflect(fmid));
+        let da_dp = area_rate(&half.full, full, &dp, &stages, (&ymid, &fmid), &[(0, 2.0)]);
+        Ok(Moduli::new(area, dkappa, da_dp, full.p[W], dt.dp[W]))
     }
 }
 
@@ -463,36 +468,34 @@ struct Moduli {
 }
 
 impl Moduli {
-    /// From the enclosed area and the exact derivatives of the full solution `sol`:
-    /// `dκ_eff/dμ`, `dZ/dp` and `dw/dτ`.
-    /// `walls`: as in [`area_rate`].
-    fn new(
-        model: &CellModel,
-        sol: &Solution,
-        area: f64,
-        dkappa_dmu: f64,
-        dp: &Sensitivity,
-        dw_dtau: f64,
-        walls: &[(usize, f64)],
-    ) -> Self {
+    /// From the enclosed area `A`, the width `w` and the exact derivatives `dκ_eff/dμ`,
+    /// `dA/dp` and `dw/dτ` of the discrete solution.
+    fn new(area: f64, dkappa_dmu: f64, darea_dp: f64, w: f64, dw_dtau: f64) -> Self {
         Moduli {
             b: 1.0 / dkappa_dmu,
-            k2d: area / area_rate(model, sol, dp, walls),
-            y_eff: sol.p[W] / dw_dtau,
+            k2d: area / darea_dp,
+            y_eff: w / dw_dtau,
         }
     }
 }
 
 /// `dA/dp` along the exact solution derivative `d = dZ/dp`: the area functional (the Lobatto
 /// quadrature of [`scalars`]: `A = 2[w t cos φ/2 + Σ h/6 (g_i + 4 g_m + g_{i+1})]`,
-/// `g = X₋ z₋' − X₊ z₊'`) differentiated exactly by the chain rule, including the midpoint
-/// stages `y_m = (y_i + y_{i+1})/2 − h/8 (f_{i+1} − f_i)` and `f = f(s, y, p; 𝒫)`.
+/// `g = X₋ z₋' − X₊ z₊'`) differentiated exactly by the chain rule, through the nodal slopes
+/// and the midpoint stages `y_m = (y_i + y_{i+1})/2 − h/8 (f_{i+1} − f_i)` (their derivatives
+/// are `stages`). `ymid`, `fmid`: the stages of `sol` and `f` there.
 ///
 /// `walls` lists the walls whose part of `g` is integrated, with a weight: both with weight 1,
 /// or, for a mirror-symmetric solution and perturbation (whose two parts are equal), the top
 /// wall with weight 2.
-fn area_rate(model: &CellModel, sol: &Solution, d: &Sensitivity, walls: &[(usize, f64)]) -> f64 {
-    use crate::model::{datum_derivative, wall_jacobian, wall_rhs};
+fn area_rate(
+    model: &CellModel,
+    sol: &Solution,
+    d: &Sensitivity,
+    stages: &StageDerivatives,
+    (ymid, fmid): (&[f64], &[f64]),
+    walls: &[(usize, f64)],
+) -> f64 {
     let n = sol.n;
     let (w, phi, t) = (sol.p[W], sol.p[PHI], sol.p[T]);
     let (dw, dphi, dt) = (d.dp[W], d.dp[PHI], d.dp[T]);
@@ -502,63 +505,22 @@ fn area_rate(model: &CellModel, sol: &Solution, d: &Sensitivity, walls: &[(usize
         -dw / 2.0 - dt / 2.0 * sp - t / 2.0 * cp * dphi,
         -dw / 2.0 + dt / 2.0 * sp + t / 2.0 * cp * dphi,
     ];
-    let forces = model.forces(&sol.p);
-    let nodes = sol.nodes();
     let mut integral = 0.0;
     for &(wall, weight) in walls {
-        let wp = &model.walls[wall];
-        let (tt, nn) = (forces.t[wall], forces.n[wall]);
         let o = 4 * wall;
-        // df = J dy + Fp dp + ∂f/∂𝒫 of this wall at its state y.
-        let tangent = |y: &[f64], dy: &[f64], out: &mut [f64; 4]| {
-            let mut j = [0.0; 16];
-            let loads = wall_jacobian(wp, model.pressure, tt, nn, y, &mut j, 4, 0);
-            datum_derivative(Datum::Pressure, &forces, wall, loads, out);
-            let (d_t, d_n, _) = loads;
-            for r in 0..4 {
-                let jp: f64 = (0..3)
-                    .map(|c| forces.param_rate(wall, &d_t, &d_n, r, c) * d.dp[c])
-                    .sum();
-                out[r] += jp + (0..4).map(|c| j[r * 4 + c] * dy[c]).sum::<f64>();
-            }
+        let sigma = model.walls[wall].sigma;
+        // This wall's part of the derivative of g = X₋ z₋' − X₊ z₊' at point j of the
+        // arrays (y, f, dy, df).
+        let dg = |y: &[f64], f: &[f64], dy: &[f64], df: &[f64], j: usize| {
+            let a = j * n + o;
+            -sigma * ((dcorner[wall] + dy[a]) * f[a + 1] + (corner[wall] + y[a]) * df[a + 1])
         };
-        // This wall's part of g = X₋ z₋' − X₊ z₊' and of its derivative.
-        let dg = |y: &[f64], f: &[f64], dy: &[f64], df: &[f64]| {
-            -wp.sigma * ((dcorner[wall] + dy[0]) * f[1] + (corner[wall] + y[0]) * df[1])
-        };
-        let mut df_nodes = vec![[0.0; 4]; nodes];
-        for (i, df) in df_nodes.iter_mut().enumerate() {
-            tangent(
-                &sol.y[i * n + o..i * n + o + 4],
-                &d.dy[i * n + o..i * n + o + 4],
-                df,
-            );
-        }
-        let (mut ym, mut fm, mut dym, mut dfm) = ([0.0; 4], [0.0; 4], [0.0; 4], [0.0; 4]);
-        for i in 0..nodes - 1 {
+        for i in 0..sol.nodes() - 1 {
             let h = sol.x[i + 1] - sol.x[i];
-            let (a, b) = (i * n + o, (i + 1) * n + o);
-            for c in 0..4 {
-                ym[c] =
-                    0.5 * (sol.y[a + c] + sol.y[b + c]) - 0.125 * h * (sol.f[b + c] - sol.f[a + c]);
-                dym[c] = 0.5 * (d.dy[a + c] + d.dy[b + c])
-                    - 0.125 * h * (df_nodes[i + 1][c] - df_nodes[i][c]);
-            }
-            wall_rhs(wp, model.pressure, tt, nn, &ym, &mut fm);
-            tangent(&ym, &dym, &mut dfm);
-            let gi = dg(
-                &sol.y[a..a + 4],
-                &sol.f[a..a + 4],
-                &d.dy[a..a + 4],
-                &df_nodes[i],
-            );
-            let gj = dg(
-                &sol.y[b..b + 4],
-                &sol.f[b..b + 4],
-                &d.dy[b..b + 4],
-                &df_nodes[i + 1],
-            );
-            integral += weight * h / 6.0 * (gi + 4.0 * dg(&ym, &fm, &dym, &dfm) + gj);
+            let gi = dg(&sol.y, &sol.f, &d.dy, &stages.df, i);
+            let gm = dg(ymid, fmid, &stages.dymid, &stages.dfmid, i);
+            let gj = dg(&sol.y, &sol.f, &d.dy, &stages.df, i + 1);
+            integral += weight * h / 6.0 * (gi + 4.0 * gm + gj);
         }
     }
     2.0 * ((dw * t * cp + w * dt * cp - w * t * sp * dphi) / 2.0 + integral)

@@ -24,7 +24,7 @@ use crate::model::{
     datum_derivative, wall_data_derivative, wall_jacobian, wall_rhs, CellModel, Datum, Forces, PHI,
     T, W,
 };
-use turgor_bvp::{BvpProblem, DataDerivative, Solution};
+use turgor_bvp::{BvpProblem, DataDerivative, Solution, StageDerivatives};
 
 /// Index of `w` in the half model's parameters `[w, t]`.
 const HW: usize = 0;
@@ -171,7 +171,7 @@ impl DataDerivative for HalfDerivative {
 
 /// Node-major top-wall values `(x, z, θ, m)` with the reflected bottom wall appended:
 /// `[x, z, θ, m, x, −z, −θ, −m]` per node.
-fn reflect(top: &[f64]) -> Vec<f64> {
+pub(crate) fn reflect(top: &[f64]) -> Vec<f64> {
     top.chunks_exact(4)
         .flat_map(|c| [c[0], c[1], c[2], c[3], c[0], -c[1], -c[2], -c[3]])
         .collect()
@@ -196,6 +196,15 @@ pub fn mirror_sensitivity(d: &turgor_bvp::Sensitivity) -> turgor_bvp::Sensitivit
     turgor_bvp::Sensitivity {
         dy: reflect(&d.dy),
         dp: HalfCellModel::full_params(&d.dp).to_vec(),
+    }
+}
+
+/// The slope and stage derivatives of a symmetric half-model sensitivity, for the full model.
+pub fn mirror_stages(d: &StageDerivatives) -> StageDerivatives {
+    StageDerivatives {
+        df: reflect(&d.df),
+        dymid: reflect(&d.dymid),
+        dfmid: reflect(&d.dfmid),
     }
 }
 
