@@ -153,6 +153,7 @@ impl AbdMatrix {
         pool::resize(&mut lu, nblocks * q * M);
         pool::resize(&mut u12, nblocks * M * M);
         let mut piv = vec![0usize; nblocks * M];
+        let mut inv_diag = vec![0.0; nblocks * M];
         let mut panel = [[0.0f64; W]; W];
         let mut carry = [[0.0f64; M]; M];
         for (r, row) in carry.iter_mut().enumerate().take(na) {
@@ -189,6 +190,7 @@ impl AbdMatrix {
                 }
                 let prow = panel[c];
                 let inv = 1.0 / prow[c];
+                inv_diag[i * M + c] = inv;
                 for (r, row) in panel.iter_mut().enumerate().take(q).skip(c + 1) {
                     let lr = row[c] * inv;
                     l[r * M + c] = lr;
@@ -217,6 +219,7 @@ impl AbdMatrix {
             lu,
             u12,
             piv,
+            inv_diag,
             last: Vec::new(),
             last_piv: Vec::new(),
         };
@@ -234,6 +237,7 @@ impl AbdMatrix {
         let mut lu = pool::empty(nblocks * q * m);
         let mut u12 = pool::empty(nblocks * m * m);
         let mut piv = vec![0usize; nblocks * m];
+        let mut inv_diag = Vec::with_capacity(nblocks * m);
         // Working panel: q rows × 2m columns (every entry is written before use).
         let mut panel = pool::empty(q * 2 * m);
         panel.resize(q * 2 * m, 0.0);
@@ -255,6 +259,7 @@ impl AbdMatrix {
             }
             for r in 0..m {
                 u12.extend_from_slice(&panel[r * 2 * m + m..(r + 1) * 2 * m]);
+                inv_diag.push(1.0 / panel[r * 2 * m + r]);
             }
             for r in 0..na {
                 carry[r * m..(r + 1) * m]
@@ -269,6 +274,7 @@ impl AbdMatrix {
             lu,
             u12,
             piv,
+            inv_diag,
             last: Vec::new(),
             last_piv: Vec::new(),
         }
@@ -350,6 +356,8 @@ pub struct AbdLu {
     lu: Vec<f64>,
     u12: Vec<f64>,
     piv: Vec<usize>,
+    /// Reciprocals of the diagonal of each block's `U` (the back substitution multiplies).
+    inv_diag: Vec<f64>,
     last: Vec<f64>,
     last_piv: Vec<usize>,
 }
@@ -437,12 +445,13 @@ impl AbdLu {
                 zi[r] -= s;
             }
             let l = &self.lu[i * q * M..(i + 1) * q * M];
+            let inv = &self.inv_diag[i * M..(i + 1) * M];
             for r in (0..M).rev() {
                 let mut s = zi[r];
                 for c in r + 1..M {
                     s -= l[r * M + c] * zi[c];
                 }
-                zi[r] = s / l[r * M + r];
+                zi[r] = s * inv[r];
             }
         }
     }
@@ -489,7 +498,13 @@ impl AbdLu {
                 zi[r] -= s;
             }
             let l = &self.lu[i * q * m..(i + 1) * q * m];
-            upper_solve(l, m, zi);
+            for r in (0..m).rev() {
+                let mut s = zi[r];
+                for c in r + 1..m {
+                    s -= l[r * m + c] * zi[c];
+                }
+                zi[r] = s * self.inv_diag[i * m + r];
+            }
         }
     }
 }
@@ -604,6 +619,7 @@ mod tests {
             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&fixed.lu), bits(&general.lu), "m={m}");
             assert_eq!(bits(&fixed.u12), bits(&general.u12), "m={m}");
+            assert_eq!(bits(&fixed.inv_diag), bits(&general.inv_diag), "m={m}");
             assert_eq!(bits(&fixed.last), bits(&general.last), "m={m}");
             let b: Vec<f64> = (0..a.dim()).map(|_| rng(&mut seed)).collect();
             let (mut x1, mut x2) = (b.clone(), b);

@@ -8,7 +8,7 @@
 use std::cell::RefCell;
 
 /// Buffers kept per thread at most.
-const CAPACITY: usize = 64;
+const CAPACITY: usize = 24;
 /// Entries kept per thread at most (32 MB): larger meshes allocate afresh rather than pin
 /// memory after the solve.
 const BUDGET: usize = 4 << 20;
