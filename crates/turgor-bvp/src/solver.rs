@@ -225,11 +225,18 @@ pub fn newton<P: BvpProblem + ?Sized>(
     }
     let w = weights(sol, k);
     let mut last = f64::INFINITY;
+    // Buffers of the iteration: the Newton and simplified corrections, the iterate.
+    let negated = |res: &[f64], out: &mut Vec<f64>| {
+        out.clear();
+        out.extend(res.iter().map(|v| -v));
+    };
+    let (mut delta, mut simp) = (Vec::with_capacity(size), Vec::with_capacity(size));
+    let (mut base_y, mut base_p) = (sol.y.clone(), sol.p.clone());
     for it in 0..opts.max_newton_iterations {
         let jac = collocation::jacobian(problem, &sol.x, &sol.y, &sol.p, &mut ws);
         let lu = jac.factor()?;
         ws.recycle(jac);
-        let mut delta: Vec<f64> = res.iter().map(|v| -v).collect();
+        negated(&res, &mut delta);
         lu.solve_in_place(&mut delta);
         let nrm = weighted_norm(&delta, &w);
         if !nrm.is_finite() {
@@ -247,14 +254,15 @@ pub fn newton<P: BvpProblem + ?Sized>(
         // Damped step with the natural monotonicity test (Deuflhard): accept λ when the
         // simplified Newton correction at the trial point shrinks enough.
         let mut lambda = 1.0;
-        let base = sol.clone();
+        base_y.copy_from_slice(&sol.y);
+        base_p.copy_from_slice(&sol.p);
         loop {
-            sol.y.copy_from_slice(&base.y);
-            sol.p.copy_from_slice(&base.p);
+            sol.y.copy_from_slice(&base_y);
+            sol.p.copy_from_slice(&base_p);
             apply_step(sol, &delta, k, lambda);
             let finite = collocation::residual(problem, &sol.x, &sol.y, &sol.p, &mut ws, &mut res);
             if finite {
-                let mut simp: Vec<f64> = res.iter().map(|v| -v).collect();
+                negated(&res, &mut simp);
                 lu.solve_in_place(&mut simp);
                 let ns = weighted_norm(&simp, &w);
                 if ns.is_finite() && ns <= (1.0 - 0.25 * lambda) * nrm {
@@ -273,7 +281,8 @@ pub fn newton<P: BvpProblem + ?Sized>(
                         // Fast contraction: continue with simplified-Newton (chord) steps on
                         // this factorization while they keep contracting that fast; a chord
                         // step costs a residual and a solve instead of a new Jacobian and LU.
-                        if chord_steps(problem, sol, &lu, simp, ns, &w, opts, &mut ws, &mut res)? {
+                        let step = std::mem::take(&mut simp);
+                        if chord_steps(problem, sol, &lu, step, ns, &w, opts, &mut ws, &mut res)? {
                             sol.f.copy_from_slice(&ws.f);
                             return Ok((ws, res, it + 1));
                         }
@@ -283,7 +292,8 @@ pub fn newton<P: BvpProblem + ?Sized>(
             }
             lambda *= 0.5;
             if lambda < 1.0 / 256.0 {
-                *sol = base;
+                sol.y.copy_from_slice(&base_y);
+                sol.p.copy_from_slice(&base_p);
                 return Err(BvpError::NewtonFailed {
                     iterations: it + 1,
                     step_norm: nrm,
@@ -320,12 +330,14 @@ fn chord_steps<P: BvpProblem + ?Sized>(
 ) -> Result<bool, BvpError> {
     let k = problem.n_params();
     let (mut y0, mut p0) = (sol.y.clone(), sol.p.clone());
+    let mut next = Vec::with_capacity(step.len());
     loop {
         y0.copy_from_slice(&sol.y);
         p0.copy_from_slice(&sol.p);
         apply_step(sol, &step, k, 1.0);
         let finite = collocation::residual(problem, &sol.x, &sol.y, &sol.p, ws, res);
-        let mut next: Vec<f64> = res.iter().map(|v| -v).collect();
+        next.clear();
+        next.extend(res.iter().map(|v| -v));
         let ns = if finite {
             lu.solve_in_place(&mut next);
             weighted_norm(&next, w)
@@ -350,7 +362,7 @@ fn chord_steps<P: BvpProblem + ?Sized>(
             }
             return Ok(false);
         }
-        step = next;
+        std::mem::swap(&mut step, &mut next);
         norm = ns;
     }
 }
