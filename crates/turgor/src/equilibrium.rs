@@ -35,15 +35,28 @@ fn midpoint(sol: &Solution, i: usize, out: &mut [f64]) {
     }
 }
 
-fn strain_at(model: &CellModel, forces: &Forces, y: &[f64]) -> f64 {
-    (0..2)
-        .map(|w| (stretch(model, w, &y[4 * w..4 * w + 4], forces) - 1.0).abs())
+fn strain_at(model: &CellModel, forces: &Forces, y: &[f64], walls: &[(usize, f64)]) -> f64 {
+    walls
+        .iter()
+        .map(|&(w, _)| (stretch(model, w, &y[4 * w..4 * w + 4], forces) - 1.0).abs())
         .fold(0.0, f64::max)
 }
 
+/// Both walls of a cell, with weight 1 (see [`scalars_of_walls`]).
+pub const BOTH_WALLS: &[(usize, f64)] = &[(0, 1.0), (1, 1.0)];
+/// The top wall with weight 2: the two equal halves of a mirror-symmetric solution.
+pub const TOP_WALL_TWICE: &[(usize, f64)] = &[(0, 2.0)];
+
 /// Compute the scalar outputs of a converged solution.
 pub fn scalars(model: &CellModel, sol: &Solution) -> Scalars {
-    use turgor_bvp::BvpProblem;
+    scalars_of_walls(model, sol, BOTH_WALLS)
+}
+
+/// [`scalars`], with the wall integrals (area) and maxima (strain) taken over `walls`, each
+/// wall's part of the area weighted: [`BOTH_WALLS`], or [`TOP_WALL_TWICE`] for a
+/// mirror-symmetric solution, whose bottom wall is the top wall's mirror image.
+pub fn scalars_of_walls(model: &CellModel, sol: &Solution, walls: &[(usize, f64)]) -> Scalars {
+    use crate::model::wall_rhs;
     let p = &sol.p;
     let (w, phi, t) = (p[W], p[PHI], p[T]);
     let forces = model.forces(p);
@@ -52,29 +65,40 @@ pub fn scalars(model: &CellModel, sol: &Solution) -> Scalars {
     let n = N_STATES;
     let nodes = sol.nodes();
     let mut ym = vec![0.0; n];
-    let mut fm = vec![0.0; n];
+    let mut fm = [0.0; 4];
     // Area by Green's theorem (half cell, counter-clockwise): lateral wall w t cos φ / 2,
     // bottom wall +∫ X dz, top wall −∫ X dz; Simpson's rule on the collocation stages is the
     // Lobatto IIIA quadrature, so the area is 4th-order accurate like the states.
     let mut integral = 0.0;
     let mut best = (0.0f64, 0usize);
     for i in 0..nodes {
-        let e = strain_at(model, &forces, sol.node(i));
+        let e = strain_at(model, &forces, sol.node(i), walls);
         if e > best.0 {
             best = (e, i);
         }
     }
-    let integrand =
-        |y: &[f64], f: &[f64]| -> f64 { (corner[1] + y[4]) * f[5] - (corner[0] + y[0]) * f[1] };
+    // Wall `w`'s part of the integrand, −σ X z' (σ = +1 top, −1 bottom), from its (x, z').
+    let part = |w: usize, x: f64, dz: f64| -model.walls[w].sigma * (corner[w] + x) * dz;
     for i in 0..nodes - 1 {
         let h = sol.x[i + 1] - sol.x[i];
         midpoint(sol, i, &mut ym);
-        model.rhs(sol.x[i] + 0.5 * h, &ym, p, &mut fm);
-        let a = integrand(sol.node(i), &sol.f[i * n..(i + 1) * n]);
-        let b = integrand(&ym, &fm);
-        let c = integrand(sol.node(i + 1), &sol.f[(i + 1) * n..(i + 2) * n]);
-        integral += h / 6.0 * (a + 4.0 * b + c);
-        let e = strain_at(model, &forces, &ym);
+        for &(w, weight) in walls {
+            let o = 4 * w;
+            wall_rhs(
+                &model.walls[w],
+                model.pressure,
+                forces.t[w],
+                forces.n[w],
+                &ym[o..o + 4],
+                &mut fm,
+            );
+            let (a, b) = (i * n + o, (i + 1) * n + o);
+            let ga = part(w, sol.y[a], sol.f[a + 1]);
+            let gm = part(w, ym[o], fm[1]);
+            let gb = part(w, sol.y[b], sol.f[b + 1]);
+            integral += weight * h / 6.0 * (ga + 4.0 * gm + gb);
+        }
+        let e = strain_at(model, &forces, &ym, walls);
         if e > best.0 {
             best = (e, i);
         }
@@ -90,7 +114,7 @@ pub fn scalars(model: &CellModel, sol: &Solution) -> Scalars {
     for i in lo_i..=hi_i {
         let mut eval = |tt: f64| {
             hermite(&sol.x, &sol.y, &sol.f, n, i, tt, &mut v, &mut d);
-            strain_at(model, &forces, &v)
+            strain_at(model, &forces, &v, walls)
         };
         let g = 0.5 * (5.0f64.sqrt() - 1.0);
         let (mut a, mut b) = (0.0, 1.0);

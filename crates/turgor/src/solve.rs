@@ -1,7 +1,7 @@
 //! Solving the cell: continuation in pressure from the flaccid arcs (then in moment), the
 //! bisected-mesh error estimate, and the exact effective bending modulus.
 
-use crate::equilibrium::{scalars, shape, Scalars, Shape};
+use crate::equilibrium::{scalars_of_walls, shape, Scalars, Shape, BOTH_WALLS, TOP_WALL_TWICE};
 use crate::error::{ConvergenceError, Error, InputError};
 use crate::flaccid::{flaccid_guess, flaccid_state};
 use crate::model::{CellModel, Datum, ModelDerivative, PHI, T, W};
@@ -334,6 +334,9 @@ impl Family for HalfPressureFamily {
 /// mirror-symmetric cell at `μ = 0` (the same discrete solution, [`crate::symmetric`]).
 trait Discretization {
     type Problem: BvpProblem;
+    /// The walls the full solution's wall integrals and maxima are taken over, with weights
+    /// ([`scalars_of_walls`]).
+    const WALLS: &'static [(usize, f64)];
     /// The problem.
     fn problem(&self) -> &Self::Problem;
     /// The full (two-wall) solution of one of its solutions.
@@ -354,6 +357,7 @@ struct WholeCell(CellModel);
 
 impl Discretization for WholeCell {
     type Problem = CellModel;
+    const WALLS: &'static [(usize, f64)] = BOTH_WALLS;
     fn problem(&self) -> &CellModel {
         &self.0
     }
@@ -384,14 +388,7 @@ impl Discretization for WholeCell {
             datum: Datum::Pressure,
         };
         let (dp, stages) = lin.sensitivity_with_stages(model, &pressure);
-        let da_dp = area_rate(
-            model,
-            sol,
-            &dp,
-            &stages,
-            lin.stages(),
-            &[(0, 1.0), (1, 1.0)],
-        );
+        let da_dp = area_rate(model, sol, &dp, &stages, lin.stages(), Self::WALLS);
         Ok(Moduli::new(
             area,
             kappa_rate(&sol.p, &dm.dp),
@@ -407,6 +404,9 @@ struct MirroredCell(HalfCellModel);
 
 impl Discretization for MirroredCell {
     type Problem = HalfCellModel;
+    // Both walls contribute equally to the integrals of a symmetric solution (and of its
+    // symmetric perturbations).
+    const WALLS: &'static [(usize, f64)] = TOP_WALL_TWICE;
     fn problem(&self) -> &HalfCellModel {
         &self.0
     }
@@ -433,10 +433,9 @@ impl Discretization for MirroredCell {
             .dphi_dmu()
             .map_err(|cause| singular_state(half.full.pressure, full.max_residual, cause))?;
         let dkappa = kappa_rate(&full.p, &[0.0, dphi, 0.0]);
-        // Both walls contribute equally to dA/dp of the symmetric perturbation.
         let (ymid, fmid) = lin.stages();
         let (ymid, fmid) = (reflect(ymid), reflect(fmid));
-        let da_dp = area_rate(&half.full, full, &dp, &stages, (&ymid, &fmid), &[(0, 2.0)]);
+        let da_dp = area_rate(&half.full, full, &dp, &stages, (&ymid, &fmid), Self::WALLS);
         Ok(Moduli::new(area, dkappa, da_dp, full.p[W], dt.dp[W]))
     }
 }
@@ -563,7 +562,7 @@ fn evaluate<D: Discretization>(
                    lin: Option<&mut Linearization>|
      -> Result<(Scalars, Option<Moduli>), Error> {
         let full = disc.full_solution(sol);
-        let sc = scalars(model, &full);
+        let sc = scalars_of_walls(model, &full, D::WALLS);
         let m = if model.moment == 0.0 {
             Some(match lin {
                 Some(lin) => disc.moduli(sol, &full, sc.area, lin)?,
@@ -971,6 +970,7 @@ pub fn flaccid_response(cell: &Cell, opts: &SolveOptions) -> Result<FlaccidRespo
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::equilibrium::scalars;
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 
     fn rel(a: f64, b: f64) -> f64 {
