@@ -415,10 +415,8 @@ impl AbdLu {
             for c in 0..M {
                 v.swap(c, pv[c]);
                 let vc = v[c];
-                if vc != 0.0 {
-                    for r in c + 1..q {
-                        v[r] -= l[r * M + c] * vc;
-                    }
+                for r in c + 1..q {
+                    v[r] -= l[r * M + c] * vc;
                 }
             }
             rhs[i * M..(i + 1) * M].copy_from_slice(&v[..M]);
@@ -446,9 +444,10 @@ impl AbdLu {
             }
             let l = &self.lu[i * q * M..(i + 1) * q * M];
             let inv = &self.inv_diag[i * M..(i + 1) * M];
+            // Newest unknown last: only the final term waits for the previous row.
             for r in (0..M).rev() {
                 let mut s = zi[r];
-                for c in r + 1..M {
+                for c in (r + 1..M).rev() {
                     s -= l[r * M + c] * zi[c];
                 }
                 zi[r] = s * inv[r];
@@ -500,7 +499,7 @@ impl AbdLu {
             let l = &self.lu[i * q * m..(i + 1) * q * m];
             for r in (0..m).rev() {
                 let mut s = zi[r];
-                for c in r + 1..m {
+                for c in (r + 1..m).rev() {
                     s -= l[r * m + c] * zi[c];
                 }
                 zi[r] = s * self.inv_diag[i * m + r];
@@ -529,10 +528,8 @@ fn apply_lower(lu: &[f64], m: usize, rows: usize, piv: &[usize], v: &mut [f64]) 
             v.swap(c, p);
         }
         let vc = v[c];
-        if vc != 0.0 {
-            for r in c + 1..rows {
-                v[r] -= lu[r * m + c] * vc;
-            }
+        for r in c + 1..rows {
+            v[r] -= lu[r * m + c] * vc;
         }
     }
 }
