@@ -178,11 +178,9 @@ fn weights(sol: &Solution, k: usize) -> Vec<f64> {
 }
 
 fn weighted_norm(delta: &[f64], w: &[f64]) -> f64 {
-    let m = w.len();
     delta
-        .iter()
-        .enumerate()
-        .map(|(i, d)| (d * w[i % m]).abs())
+        .chunks(w.len())
+        .flat_map(|block| block.iter().zip(w).map(|(d, w)| (d * w).abs()))
         .fold(0.0, f64::max)
 }
 
