@@ -184,7 +184,7 @@ where
                     *v += dl * d;
                 }
                 let next_problem = family.problem(next);
-                match solve_linearized(&next_problem, guess, &sopts) {
+                match solve_linearized(&next_problem, guess, &sopts, Some(&lin)) {
                     Ok((new, new_lin)) => {
                         let iters = new.newton_iterations;
                         lin = new_lin;

@@ -204,6 +204,19 @@ pub fn newton<P: BvpProblem + ?Sized>(
     sol: &mut Solution,
     opts: &SolverOptions,
 ) -> Result<(Workspace, Vec<f64>, usize), BvpError> {
+    newton_from(problem, sol, opts, None)
+}
+
+/// [`newton`], first trying chord steps with `reuse`, the factored Newton matrix of a nearby
+/// problem (the previous continuation step's), if it is on the same mesh: while its corrections
+/// contract by 10× per step they converge at the cost of a residual and a solve each; when
+/// they stop contracting, Newton proper takes over from the best point reached.
+fn newton_from<P: BvpProblem + ?Sized>(
+    problem: &P,
+    sol: &mut Solution,
+    opts: &SolverOptions,
+    reuse: Option<&Linearization>,
+) -> Result<(Workspace, Vec<f64>, usize), BvpError> {
     let n = problem.n_states();
     let k = problem.n_params();
     if sol.n != n || sol.p.len() != k {
@@ -222,6 +235,18 @@ pub fn newton<P: BvpProblem + ?Sized>(
         return Err(BvpError::NonFinite);
     }
     let w = weights(sol, k);
+    let same_mesh = |l: &&Linearization| l.x == sol.x && l.lu.dim() == size;
+    if let Some(lu) = reuse.filter(same_mesh).map(|l| &l.lu) {
+        let mut step: Vec<f64> = res.iter().map(|v| -v).collect();
+        lu.solve_in_place(&mut step);
+        let norm = weighted_norm(&step, &w);
+        if norm.is_finite()
+            && chord_steps(problem, sol, lu, step, norm, &w, opts, &mut ws, &mut res)?
+        {
+            sol.f.copy_from_slice(&ws.f);
+            return Ok((ws, res, 1));
+        }
+    }
     let mut last = f64::INFINITY;
     // Buffers of the iteration: the Newton and simplified corrections, the iterate.
     let negated = |res: &[f64], out: &mut Vec<f64>| {
@@ -342,7 +367,10 @@ fn chord_steps<P: BvpProblem + ?Sized>(
         } else {
             f64::INFINITY
         };
-        if ns.is_finite() && ns < opts.newton_tol {
+        // Converged when the correction is below the Newton tolerance and the error it
+        // leaves (≈ the contraction rate times the correction) is 100× below that: chord
+        // steps then end as accurate as Newton's quadratically converged ones.
+        if ns.is_finite() && ns < opts.newton_tol && ns * (ns / norm) < 1e-2 * opts.newton_tol {
             apply_step(sol, &next, k, 1.0);
             if !collocation::residual(problem, &sol.x, &sol.y, &sol.p, ws, res) {
                 return Err(BvpError::NonFinite);
@@ -390,18 +418,22 @@ pub fn solve<P: BvpProblem + ?Sized>(
     guess: Solution,
     opts: &SolverOptions,
 ) -> Result<Solution, BvpError> {
-    solve_with_workspace(problem, guess, opts).map(|(sol, _)| sol)
+    solve_with_workspace(problem, guess, opts, None).map(|(sol, _)| sol)
 }
 
 /// [`solve`], and the factored Newton matrix at the solution (for sensitivities or the next
 /// continuation predictor). The collocation residual of the last Newton iteration is reused,
 /// so this costs one Jacobian and one factorization more than [`solve`].
+///
+/// `previous`: the linearization of a nearby problem (the previous continuation step), whose
+/// factorization Newton tries first on the guess's mesh (chord steps; see [`newton`]).
 pub fn solve_linearized<P: BvpProblem + ?Sized>(
     problem: &P,
     guess: Solution,
     opts: &SolverOptions,
+    previous: Option<&Linearization>,
 ) -> Result<(Solution, Linearization), BvpError> {
-    let (sol, ws) = solve_with_workspace(problem, guess, opts)?;
+    let (sol, ws) = solve_with_workspace(problem, guess, opts, previous)?;
     let lin = Linearization::with_workspace(problem, &sol, ws)?;
     Ok((sol, lin))
 }
@@ -411,11 +443,13 @@ fn solve_with_workspace<P: BvpProblem + ?Sized>(
     problem: &P,
     guess: Solution,
     opts: &SolverOptions,
+    reuse: Option<&Linearization>,
 ) -> Result<(Solution, Workspace), BvpError> {
     let mut sol = guess;
     let mut total_iters = 0;
-    for _round in 0..=opts.max_refinements {
-        let (ws, res, iters) = newton(problem, &mut sol, opts)?;
+    for round in 0..=opts.max_refinements {
+        let chord = if round == 0 { reuse } else { None };
+        let (ws, res, iters) = newton_from(problem, &mut sol, opts, chord)?;
         total_iters += iters;
         let rms = collocation::rms_residuals(problem, &sol.x, &sol.y, &sol.p, &ws, &res);
         let worst = rms.iter().copied().fold(0.0, f64::max);
@@ -892,5 +926,19 @@ mod tests {
         assert_eq!(seen.len(), 2);
         assert!((seen[0].2 - bratu_exact(0.5)).abs() < 1e-6);
         assert!(end.eval(0.5)[0] > seen[0].2);
+        // The steps converge (chord steps on the previous factorization included) to the
+        // discrete solution itself: Newton to 1e-15 from there moves it by round-off only.
+        let tight = SolverOptions {
+            newton_tol: 1e-15,
+            ..SolverOptions::default()
+        };
+        let exact = solve_fixed_mesh(&Bratu { lambda: 3.0 }, end.clone(), &tight).unwrap();
+        let moved = end
+            .y
+            .iter()
+            .zip(&exact.y)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(moved < 1e-13, "{moved:e}");
     }
 }
