@@ -440,6 +440,48 @@ mod tests {
     }
 
     #[test]
+    fn batched_moment_response_equals_pointwise() {
+        // The batch walks the table (nodes and midpoints); points between them and points out
+        // of order must give what the per-point search gives.
+        let h = model();
+        let x: Vec<f64> = (0..6).map(|i| (i as f64 / 5.0).powf(1.3)).collect();
+        let y: Vec<f64> = (0..24).map(|k| 0.01 * (k as f64).sin()).collect();
+        let mut base = Solution::guess(x.clone(), y, vec![0.8, 0.55], 4).unwrap();
+        h.rhs_batch(&x, &base.y.clone(), &base.p.clone(), &mut base.f);
+        let r = MomentResponse::new(&h, &base);
+        let mut s: Vec<f64> = Vec::new();
+        for i in 0..5 {
+            s.extend([
+                x[i],
+                x[i] + 0.25 * (x[i + 1] - x[i]),
+                x[i] + 0.5 * (x[i + 1] - x[i]),
+            ]);
+        }
+        s.push(x[5]);
+        let mut unsorted = s.clone();
+        unsorted.reverse();
+        for pts in [s, unsorted] {
+            let np = pts.len();
+            let z: Vec<f64> = (0..4 * np).map(|k| (k as f64 * 0.37).cos()).collect();
+            let (mut f, mut j, mut jp) = (vec![0.0; 4 * np], vec![0.0; 16 * np], vec![0.0; 4 * np]);
+            r.rhs_batch(&pts, &z, &[0.3], &mut f);
+            r.rhs_jacobian_batch(&pts, &z, &[0.3], &mut j, &mut jp);
+            let mut fmu = vec![0.0; 4 * np];
+            MomentForcing(&r).rhs_dq_batch(&pts, &z, &[0.3], &mut fmu);
+            for (q, &sq) in pts.iter().enumerate() {
+                let (mut f1, mut j1, mut jp1, mut fmu1) = ([0.0; 4], [0.0; 16], [0.0; 4], [0.0; 4]);
+                r.rhs(sq, &z[4 * q..4 * q + 4], &[0.3], &mut f1);
+                r.rhs_jacobian(sq, &z[4 * q..4 * q + 4], &[0.3], &mut j1, &mut jp1);
+                MomentForcing(&r).rhs_dq(sq, &z[4 * q..4 * q + 4], &[0.3], &mut fmu1);
+                assert_eq!(f[4 * q..4 * q + 4], f1, "f at {sq}");
+                assert_eq!(j[16 * q..16 * q + 16], j1, "J at {sq}");
+                assert_eq!(jp[4 * q..4 * q + 4], jp1, "Jp at {sq}");
+                assert_eq!(fmu[4 * q..4 * q + 4], fmu1, "f_mu at {sq}");
+            }
+        }
+    }
+
+    #[test]
     fn half_model_jacobians_match_finite_differences() {
         let worst = check_jacobians(&model(), 0.3, &[0.1, 0.05, 0.7, -0.002], &[0.8, 0.55]);
         assert!(worst < 1e-7, "{worst:e}");
