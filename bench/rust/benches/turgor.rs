@@ -7,7 +7,7 @@ use turgor_bvp::collocation::{jacobian, residual, system_size, Workspace};
 
 fn benches(c: &mut Criterion) {
     // Each case at the default settings (claimed error ≤ 1e-9) and at the peer-matched ones
-    // (claimed error ≤ 1e-7).
+    // (claimed error ≤ 3e-7).
     for (suffix, opts) in [("", default_options()), ("_matched", matched_options())] {
         let (model, start) = step_start(&opts);
         c.bench_function(&format!("i_continuation_step{suffix}"), |b| {

@@ -10,10 +10,11 @@ pub fn default_options() -> SolveOptions {
     SolveOptions::default()
 }
 
-/// Settings matched to the peer's accuracy (its worst error over the Fig. 3 sweep is ~3e-7):
-/// residual tolerance 1e-5 and a claimed error ≤ 1e-7 on every output.
+/// Settings matched to the peer's accuracy (its worst error over the Fig. 3 sweep is 3.2e-7):
+/// residual tolerance 1e-4 and a claimed error ≤ 3e-7 on every output (measured ≤ 1.0e-7
+/// over the Fig. 3 sweep; `bench/run` prints both).
 pub fn matched_options() -> SolveOptions {
-    SolveOptions { tol: 1e-5, error_tol: 1e-7, ..SolveOptions::default() }
+    SolveOptions { tol: 1e-4, error_tol: 3e-7, ..SolveOptions::default() }
 }
 
 /// Pressure continuation of one cell model.
