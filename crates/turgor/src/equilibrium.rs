@@ -107,8 +107,10 @@ pub fn scalars_of_walls(model: &CellModel, sol: &Solution, walls: &[(usize, f64)
     // Polish the maximal strain on the interpolant around the best sample (golden section on
     // each adjacent interval).
     let mut strain_max = best.0;
-    let mut v = vec![0.0; n];
-    let mut d = vec![0.0; n];
+    // The interpolant of the listed walls' states only.
+    let used = 4 * (1 + walls.iter().map(|&(w, _)| w).max().unwrap_or(0));
+    let mut v = vec![0.0; used];
+    let mut d = vec![0.0; used];
     let lo_i = best.1.saturating_sub(1);
     let hi_i = (best.1 + 1).min(nodes - 2);
     for i in lo_i..=hi_i {
@@ -121,7 +123,9 @@ pub fn scalars_of_walls(model: &CellModel, sol: &Solution, walls: &[(usize, f64)
         let mut c1 = b - g * (b - a);
         let mut c2 = a + g * (b - a);
         let (mut f1, mut f2) = (eval(c1), eval(c2));
-        for _ in 0..40 {
+        // 30 steps leave a bracket of 0.618³⁰ ≈ 5e-7 of the interval: the value at the best
+        // sample is below the maximum by ~½ε''(5e-7 h)², far below any error target.
+        for _ in 0..30 {
             if f1 > f2 {
                 b = c2;
                 c2 = c1;
