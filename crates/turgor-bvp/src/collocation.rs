@@ -390,6 +390,8 @@ pub struct StageDerivatives {
 /// Cubic Hermite interpolation of `(y, f)` (`n` states per node) on interval `i` at relative
 /// position `t ∈ [0, 1]`: writes the value into `val` and the derivative into `der`, for the
 /// first `val.len()` (≤ `n`) states.
+#[inline]
+#[allow(clippy::too_many_arguments)]
 pub fn hermite(
     x: &[f64],
     y: &[f64],
@@ -410,7 +412,9 @@ pub fn hermite(
     let d00 = (6.0 * t2 - 6.0 * t) / h;
     let d10 = 3.0 * t2 - 4.0 * t + 1.0;
     let d11 = 3.0 * t2 - 2.0 * t;
-    for c in 0..val.len().min(n) {
+    let used = val.len();
+    debug_assert!(used <= n && der.len() >= used);
+    for c in 0..used {
         let yi = y[i * n + c];
         let yj = y[(i + 1) * n + c];
         let fi = f[i * n + c];
