@@ -78,6 +78,21 @@ impl Workspace {
     }
 }
 
+/// Fill `ws` as [`residual`] would at `Z = 0` for a homogeneous linear problem
+/// (`f(s, 0, 0) = 0`): zero slopes and stages, without evaluating `f`.
+pub fn zero_state<P: BvpProblem + ?Sized>(problem: &P, x: &[f64], ws: &mut Workspace) {
+    let n = problem.n_states();
+    let nodes = x.len();
+    ws.ensure(nodes, n, problem.n_params());
+    ws.f.fill(0.0);
+    ws.ymid.fill(0.0);
+    ws.fmid.fill(0.0);
+    for i in 0..nodes - 1 {
+        ws.xmid[i] = x[i] + 0.5 * (x[i + 1] - x[i]);
+    }
+    ws.mid_jacobians_valid = false;
+}
+
 /// Size of the residual / unknown vector for `nodes` mesh nodes.
 pub fn system_size<P: BvpProblem + ?Sized>(problem: &P, nodes: usize) -> usize {
     nodes * (problem.n_states() + problem.n_params())

@@ -539,6 +539,20 @@ impl Linearization {
         Self::with_workspace(problem, sol, ws)
     }
 
+    /// The factored Newton matrix at `Z = 0` of a linear problem (`f` linear in `(y, p)`, so
+    /// that `f(s, 0, 0) = 0`; the boundary conditions affine), on the mesh of `zero` (a
+    /// solution that is zero everywhere). The slopes and stages there are zero and `f` is not
+    /// evaluated; sensitivities are the solutions of the linear problem forced by the data.
+    pub fn of_linear_problem<P: BvpProblem + ?Sized>(
+        problem: &P,
+        zero: &Solution,
+    ) -> Result<Self, BvpError> {
+        debug_assert!(zero.y.iter().chain(&zero.p).all(|v| *v == 0.0));
+        let mut ws = Workspace::default();
+        collocation::zero_state(problem, &zero.x, &mut ws);
+        Self::with_workspace(problem, zero, ws)
+    }
+
     /// As [`Linearization::new`], with `ws` holding [`collocation::residual`] at `sol`.
     fn with_workspace<P: BvpProblem + ?Sized>(
         problem: &P,
@@ -767,6 +781,30 @@ mod tests {
                 (sol.eval(s)[0] - exact(s)).abs()
             })
             .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn linear_problem_linearization_skips_only_the_zero_residual() {
+        // A forcing of the linear Layer problem: the same sensitivity with and without
+        // evaluating the (zero) residual at Z = 0.
+        struct Push;
+        impl DataDerivative for Push {
+            fn rhs_dq(&self, s: f64, _y: &[f64], _p: &[f64], out: &mut [f64]) {
+                out[1] = 1.0 + s;
+            }
+            fn bc_left_dq(&self, _ya: &[f64], _p: &[f64], _out: &mut [f64]) {}
+            fn bc_right_dq(&self, _yb: &[f64], _p: &[f64], _out: &mut [f64]) {}
+        }
+        let layer = Layer { eps: 0.01 };
+        let zero = Solution::guess(uniform(0.0, 1.0, 31), vec![0.0; 62], vec![], 2).unwrap();
+        let a = Linearization::new(&layer, &zero)
+            .unwrap()
+            .sensitivity(&layer, &Push);
+        let b = Linearization::of_linear_problem(&layer, &zero)
+            .unwrap()
+            .sensitivity(&layer, &Push);
+        assert_eq!(a, b);
+        assert!(a.dy.iter().any(|v| *v != 0.0));
     }
 
     #[test]

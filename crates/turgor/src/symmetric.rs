@@ -260,7 +260,7 @@ impl<'a> MomentResponse<'a> {
         // defined).
         let nodes = self.base.nodes();
         let zero = Solution::guess(self.base.x.clone(), vec![0.0; 4 * nodes], vec![0.0], 4)?;
-        let mut lin = turgor_bvp::Linearization::new(self, &zero)?;
+        let mut lin = turgor_bvp::Linearization::of_linear_problem(self, &zero)?;
         Ok(lin.sensitivity(self, &MomentForcing(self)).dp[0])
     }
 
