@@ -483,13 +483,17 @@ pub fn solve_fixed_mesh<P: BvpProblem + ?Sized>(
 }
 
 /// [`solve_fixed_mesh`] and the factored Newton matrix at the solution (as
-/// [`solve_linearized`]).
+/// [`solve_linearized`]). The residual of the interpolant is not evaluated (`max_residual`
+/// is NaN): on a fixed mesh nothing is decided by it.
 pub fn solve_fixed_mesh_linearized<P: BvpProblem + ?Sized>(
     problem: &P,
     guess: Solution,
     opts: &SolverOptions,
 ) -> Result<(Solution, Linearization), BvpError> {
-    let (sol, ws) = solve_fixed_mesh_with_workspace(problem, guess, opts)?;
+    let mut sol = guess;
+    let (ws, _, iters) = newton(problem, &mut sol, opts)?;
+    sol.max_residual = f64::NAN;
+    sol.newton_iterations = iters;
     let lin = Linearization::with_workspace(problem, &sol, ws)?;
     Ok((sol, lin))
 }

@@ -147,6 +147,8 @@ pub struct Equilibrium {
     pub nodes: usize,
     model: CellModel,
     solution: Solution,
+    /// RMS residual of the adapted mesh the reported (bisected-mesh) solution came from.
+    adapted_residual: f64,
 }
 
 impl Equilibrium {
@@ -258,9 +260,8 @@ impl Equilibrium {
 
     /// `dZ/d𝒫` of the reported discrete solution (one factorization and solve).
     fn pressure_sensitivity(&self) -> Result<turgor_bvp::Sensitivity, Error> {
-        let mut lin = Linearization::new(&self.model, &self.solution).map_err(|cause| {
-            singular_state(self.pressure_hat, self.solution.max_residual, cause)
-        })?;
+        let mut lin = Linearization::new(&self.model, &self.solution)
+            .map_err(|cause| singular_state(self.pressure_hat, self.adapted_residual, cause))?;
         Ok(lin.sensitivity(
             &self.model,
             &ModelDerivative {
@@ -343,12 +344,14 @@ trait Discretization {
     fn full_solution(&self, sol: &Solution) -> Solution;
     /// The moduli at `μ = 0` of a solution `sol` (its full solution: `full`, of enclosed area
     /// `area`), with `sol`'s factored Newton matrix.
+    /// `residual`: the adapted mesh's RMS residual, for error messages.
     fn moduli(
         &self,
         sol: &Solution,
         full: &Solution,
         area: f64,
         lin: &mut Linearization,
+        residual: f64,
     ) -> Result<Moduli, Error>;
 }
 
@@ -370,6 +373,7 @@ impl Discretization for WholeCell {
         _full: &Solution,
         area: f64,
         lin: &mut Linearization,
+        _residual: f64,
     ) -> Result<Moduli, Error> {
         let model = &self.0;
         let mut sens = |datum| {
@@ -419,6 +423,7 @@ impl Discretization for MirroredCell {
         full: &Solution,
         area: f64,
         lin: &mut Linearization,
+        residual: f64,
     ) -> Result<Moduli, Error> {
         let half = &self.0;
         let datum = |datum| HalfDerivative {
@@ -431,7 +436,7 @@ impl Discretization for MirroredCell {
         // The moment response is antisymmetric: only φ moves at first order (δw = δt = 0).
         let dphi = MomentResponse::new(half, sol)
             .dphi_dmu()
-            .map_err(|cause| singular_state(half.full.pressure, full.max_residual, cause))?;
+            .map_err(|cause| singular_state(half.full.pressure, residual, cause))?;
         let dkappa = kappa_rate(&full.p, &[0.0, dphi, 0.0]);
         let (ymid, fmid) = lin.stages();
         let (ymid, fmid) = (reflect(ymid), reflect(fmid));
@@ -546,13 +551,15 @@ fn evaluate<D: Discretization>(
     coarse_lin: Option<&mut Linearization>,
     opts: &SolveOptions,
 ) -> Result<Equilibrium, Error> {
+    // The adapted mesh's residual: the bisected-mesh re-solves do not evaluate theirs.
+    let residual = coarse.max_residual;
     let fail = |cause: turgor_bvp::BvpError| {
         Error::Convergence(ConvergenceError {
             what: "pressure",
             reached: model.pressure,
             target: model.pressure,
             step: 0.0,
-            residual: coarse.max_residual,
+            residual,
             cause: format!("the bisected-mesh re-solve failed: {cause}"),
             suggestion: "tighten --tol so that the adapted mesh resolves the solution".into(),
         })
@@ -565,12 +572,13 @@ fn evaluate<D: Discretization>(
         let sc = scalars_of_walls(model, &full, D::WALLS);
         let m = if model.moment == 0.0 {
             Some(match lin {
-                Some(lin) => disc.moduli(sol, &full, sc.area, lin)?,
+                Some(lin) => disc.moduli(sol, &full, sc.area, lin, residual)?,
                 None => disc.moduli(
                     sol,
                     &full,
                     sc.area,
                     &mut Linearization::new(disc.problem(), sol).map_err(fail)?,
+                    residual,
                 )?,
             })
         } else {
@@ -667,6 +675,7 @@ fn evaluate<D: Discretization>(
         shear: [forces.n[0] * yref, forces.n[1] * yref],
         lateral_tension: model.lateral_tension(&fine.p) * yref,
         error_estimate,
+        adapted_residual: residual,
         nodes: fine.nodes(),
         model: *model,
         solution: fine,
@@ -1067,7 +1076,7 @@ mod tests {
             let mut lin = Linearization::new(&model, &eq.solution).unwrap();
             let area = scalars(&model, &eq.solution).area;
             let whole = WholeCell(model)
-                .moduli(&eq.solution, &eq.solution, area, &mut lin)
+                .moduli(&eq.solution, &eq.solution, area, &mut lin, 0.0)
                 .unwrap();
             assert!(
                 rel(
