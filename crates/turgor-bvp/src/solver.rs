@@ -177,11 +177,21 @@ fn weights(sol: &Solution, k: usize) -> Vec<f64> {
     w.iter().map(|v| 1.0 / (1.0 + v)).collect()
 }
 
+/// `max_i |δ_i w_i|` (weights repeating per node); NaN if any entry is NaN.
 fn weighted_norm(delta: &[f64], w: &[f64]) -> f64 {
-    delta
-        .chunks(w.len())
-        .flat_map(|block| block.iter().zip(w).map(|(d, w)| (d * w).abs()))
-        .fold(0.0, f64::max)
+    let mut worst: f64 = 0.0;
+    for block in delta.chunks(w.len()) {
+        for (d, w) in block.iter().zip(w) {
+            let a = (d * w).abs();
+            if a > worst || a.is_nan() {
+                worst = a;
+            }
+        }
+        if worst.is_nan() {
+            break;
+        }
+    }
+    worst
 }
 
 fn apply_step(sol: &mut Solution, delta: &[f64], k: usize, scale: f64) {

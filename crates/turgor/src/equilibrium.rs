@@ -123,9 +123,10 @@ pub fn scalars_of_walls(model: &CellModel, sol: &Solution, walls: &[(usize, f64)
         let mut c1 = b - g * (b - a);
         let mut c2 = a + g * (b - a);
         let (mut f1, mut f2) = (eval(c1), eval(c2));
-        // 30 steps leave a bracket of 0.618³⁰ ≈ 5e-7 of the interval: the value at the best
-        // sample is below the maximum by ~½ε''(5e-7 h)², far below any error target.
-        for _ in 0..30 {
+        // 25 steps leave a bracket of 0.618²⁵ ≈ 6e-6 of the interval: the value at the best
+        // sample is below the maximum by ~½ε''(6e-6 h)² ≲ 4e-11 × (the strain's variation
+        // over the interval), far below any error target.
+        for _ in 0..25 {
             if f1 > f2 {
                 b = c2;
                 c2 = c1;
