@@ -74,7 +74,11 @@ impl Workspace {
         pool::resize(&mut self.jp_node, nodes * n * k);
         pool::resize(&mut self.jy_mid, (nodes - 1) * n * n);
         pool::resize(&mut self.jp_mid, (nodes - 1) * n * k);
-        pool::resize(&mut self.tmp, 4 * n * n.max(k).max(1));
+        // The interval products (≤ 3 n × max(n, k)) and the boundary rows ((n + k)²).
+        pool::resize(
+            &mut self.tmp,
+            (4 * n * n.max(k).max(1)).max((n + k) * (n + k)),
+        );
     }
 }
 
@@ -170,19 +174,25 @@ pub fn jacobian<P: BvpProblem + ?Sized>(
         _ => AbdMatrix::uninit(m, na, nodes),
     };
 
-    // Boundary rows.
+    // Boundary rows (in the scratch buffer, which has room for m × m entries).
     {
-        let mut gy = vec![0.0; na * n];
-        let mut gp = vec![0.0; na * k];
-        problem.bc_left_jacobian(&y[..n], p, &mut gy, &mut gp);
+        let (gy, rest) = ws.tmp.split_at_mut(m * n);
+        let gp = &mut rest[..m * k];
+        let (gy, gp) = (&mut gy[..na * n], &mut gp[..na * k]);
+        gy.fill(0.0);
+        gp.fill(0.0);
+        problem.bc_left_jacobian(&y[..n], p, gy, gp);
         for r in 0..na {
             a.top[r * m..r * m + n].copy_from_slice(&gy[r * n..(r + 1) * n]);
             a.top[r * m + n..(r + 1) * m].copy_from_slice(&gp[r * k..(r + 1) * k]);
         }
         let nb = m - na;
-        let mut gy = vec![0.0; nb * n];
-        let mut gp = vec![0.0; nb * k];
-        problem.bc_right_jacobian(&y[(nodes - 1) * n..], p, &mut gy, &mut gp);
+        let (gy, rest) = ws.tmp.split_at_mut(m * n);
+        let gp = &mut rest[..m * k];
+        let (gy, gp) = (&mut gy[..nb * n], &mut gp[..nb * k]);
+        gy.fill(0.0);
+        gp.fill(0.0);
+        problem.bc_right_jacobian(&y[(nodes - 1) * n..], p, gy, gp);
         for r in 0..nb {
             a.bot[r * m..r * m + n].copy_from_slice(&gy[r * n..(r + 1) * n]);
             a.bot[r * m + n..(r + 1) * m].copy_from_slice(&gp[r * k..(r + 1) * k]);
@@ -272,7 +282,7 @@ fn mid_jacobians<P: BvpProblem + ?Sized>(problem: &P, p: &[f64], ws: &mut Worksp
 /// `∂F/∂q` of the collocation system (in ABD row order), with the `∂f/∂q` it was built from.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DataTerms {
-    /// `∂F/∂q`, ABD row order.
+    /// `∂F/∂q`, ABD row order (empty once a sensitivity solve has consumed it).
     pub rows: Vec<f64>,
     /// `∂f/∂q` at the nodes, node-major.
     pub at_nodes: Vec<f64>,

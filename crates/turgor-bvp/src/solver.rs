@@ -300,12 +300,15 @@ fn newton_from<P: BvpProblem + ?Sized>(
                 let ns = weighted_norm(&simp, &w);
                 if ns.is_finite() && ns <= (1.0 - 0.25 * lambda) * nrm {
                     if lambda == 1.0 && ns < opts.newton_tol {
-                        // Converged: take the free simplified-Newton correction too.
-                        apply_step(sol, &simp, k, 1.0);
-                        if !collocation::residual(
-                            problem, &sol.x, &sol.y, &sol.p, &mut ws, &mut res,
-                        ) {
-                            return Err(BvpError::NonFinite);
+                        // Converged: take the free simplified-Newton correction too, unless it
+                        // is at round-off level (then the residual at hand is the final one).
+                        if ns > ROUND_OFF * opts.newton_tol {
+                            apply_step(sol, &simp, k, 1.0);
+                            if !collocation::residual(
+                                problem, &sol.x, &sol.y, &sol.p, &mut ws, &mut res,
+                            ) {
+                                return Err(BvpError::NonFinite);
+                            }
                         }
                         sol.f.copy_from_slice(&ws.f);
                         return Ok((ws, res, it + 1));
@@ -339,6 +342,11 @@ fn newton_from<P: BvpProblem + ?Sized>(
         step_norm: last,
     })
 }
+
+/// A final Newton correction below this fraction of the Newton tolerance (≈ 1e-14 in the
+/// weighted norm by default) is not applied: it would not change the solution beyond
+/// round-off, and applying it costs a residual evaluation.
+const ROUND_OFF: f64 = 1e-4;
 
 /// Chord steps are continued while each simplified-Newton correction is at most this fraction
 /// of the previous one (the Jacobian of the factorization is then close enough to the current
@@ -381,9 +389,11 @@ fn chord_steps<P: BvpProblem + ?Sized>(
         // leaves (≈ the contraction rate times the correction) is 100× below that: chord
         // steps then end as accurate as Newton's quadratically converged ones.
         if ns.is_finite() && ns < opts.newton_tol && ns * (ns / norm) < 1e-2 * opts.newton_tol {
-            apply_step(sol, &next, k, 1.0);
-            if !collocation::residual(problem, &sol.x, &sol.y, &sol.p, ws, res) {
-                return Err(BvpError::NonFinite);
+            if ns > ROUND_OFF * opts.newton_tol {
+                apply_step(sol, &next, k, 1.0);
+                if !collocation::residual(problem, &sol.x, &sol.y, &sol.p, ws, res) {
+                    return Err(BvpError::NonFinite);
+                }
             }
             return Ok(true);
         }
@@ -614,9 +624,11 @@ impl Linearization {
         let n = problem.n_states();
         let k = problem.n_params();
         let m = n + k;
-        let terms =
+        let mut terms =
             collocation::data_derivative(problem, d, &self.x, &self.y, &self.p, &mut self.ws);
-        let mut rhs: Vec<f64> = terms.rows.iter().map(|v| -v).collect();
+        // J dZ/dq = −∂F/∂q, solved in the buffer of ∂F/∂q (the rows are not needed after).
+        let mut rhs = std::mem::take(&mut terms.rows);
+        rhs.iter_mut().for_each(|v| *v = -*v);
         self.lu.solve_in_place(&mut rhs);
         let nodes = self.x.len();
         let mut dy = vec![0.0; nodes * n];
