@@ -12,19 +12,25 @@ use std::cell::RefCell;
 
 /// Buffers kept per size class at most.
 const PER_CLASS: usize = 12;
-/// Size classes: capacities below `2^CLASSES` entries are pooled.
-const CLASSES: usize = 40;
+/// Entries a size class may hold (`2^18`, 2 MB): 12 buffers of the small classes, fewer of the
+/// large ones, none from `2^19` entries up (large meshes allocate afresh rather than pin
+/// memory after the solve). Each class has its own limit, so large buffers never crowd out
+/// the small ones every solve needs; a thread holds at most ~20 MB.
+const CLASS_BUDGET: usize = 1 << 18;
 /// Classes above the smallest sufficient one that are searched (a buffer at most 8× too
 /// large is taken; larger ones are left for larger requests).
 const REACH: usize = 3;
-/// Entries kept per thread at most (32 MB): larger meshes allocate afresh rather than pin
-/// memory after the solve.
-const BUDGET: usize = 4 << 20;
+/// Size classes (capacities in `[2^c, 2^{c+1})`) that can hold a buffer.
+const CLASSES: usize = 19;
+
+/// How many buffers class `c` keeps.
+fn class_limit(c: usize) -> usize {
+    (CLASS_BUDGET >> c).min(PER_CLASS)
+}
 
 #[derive(Default)]
 struct Pool {
     classes: Vec<Vec<Vec<f64>>>,
-    held: usize,
 }
 
 thread_local! {
@@ -46,13 +52,7 @@ fn take(len: usize) -> Vec<f64> {
     POOL.with(|p| {
         let mut p = p.borrow_mut();
         let top = (need + REACH).min(p.classes.len());
-        for c in need..top {
-            if let Some(v) = p.classes[c].pop() {
-                p.held -= v.capacity();
-                return Some(v);
-            }
-        }
-        None
+        (need..top).find_map(|c| p.classes[c].pop())
     })
     // New buffers get a power-of-two capacity, the smallest their class serves again.
     .unwrap_or_else(|| Vec::with_capacity(1 << need))
@@ -90,8 +90,7 @@ pub(crate) fn give(v: &mut Vec<f64>) {
         if p.classes.is_empty() {
             p.classes.resize_with(CLASSES, Vec::new);
         }
-        if p.classes[c].len() < PER_CLASS && p.held + cap <= BUDGET {
-            p.held += cap;
+        if p.classes[c].len() < class_limit(c) {
             p.classes[c].push(std::mem::take(v));
         }
     });
@@ -119,15 +118,31 @@ mod tests {
     }
 
     #[test]
-    fn the_pool_holds_a_bounded_amount() {
-        let mut bufs: Vec<Vec<f64>> = (0..100).map(|_| Vec::with_capacity(1 << 16)).collect();
-        for b in &mut bufs {
+    fn large_buffers_do_not_crowd_out_small_ones() {
+        // Many large buffers given back (as after a stiff, fine-mesh solve) ...
+        let mut big: Vec<Vec<f64>> = (0..100).map(|_| Vec::with_capacity(1 << 17)).collect();
+        for b in &mut big {
             give(b);
         }
+        // ... leave room for the small ones, and every class stays within its limit.
+        let mut small = empty(1000);
+        let ptr = small.as_ptr();
+        give(&mut small);
+        assert_eq!(empty(1000).as_ptr(), ptr);
         POOL.with(|p| {
             let p = p.borrow();
-            assert!(p.held <= BUDGET);
-            assert!(p.classes.iter().all(|c| c.len() <= PER_CLASS));
+            let held: usize = p.classes.iter().flatten().map(Vec::capacity).sum();
+            assert!(held <= 20 << 20, "{held} entries");
+            for (c, class) in p.classes.iter().enumerate() {
+                assert!(class.len() <= class_limit(c));
+            }
         });
+        let mut huge = Vec::with_capacity(1 << 20);
+        give(&mut huge);
+        assert_eq!(
+            huge.capacity(),
+            1 << 20,
+            "buffers of 8 MB and more are not kept"
+        );
     }
 }
