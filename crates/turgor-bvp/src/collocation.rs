@@ -204,10 +204,75 @@ pub fn jacobian<P: BvpProblem + ?Sized>(
     problem.rhs_jacobian_batch(x, y, p, &mut ws.jy_node, &mut ws.jp_node);
     mid_jacobians(problem, p, ws);
 
-    // dym_dyi = I/2 + h/8 Ji ; dym_dyj = I/2 − h/8 Jj ; dym_dp = −h/8 (Fp_j − Fp_i)
-    let (t_left, rest) = ws.tmp.split_at_mut(n * n);
-    let (t_right, rest) = rest.split_at_mut(n * n);
-    let t_p = &mut rest[..n * k];
+    match (n, k) {
+        (4, 2) => interval_blocks(Fixed::<4, 2>, x, ws, &mut a),
+        (4, 1) => interval_blocks(Fixed::<4, 1>, x, ws, &mut a),
+        (8, 3) => interval_blocks(Fixed::<8, 3>, x, ws, &mut a),
+        _ => interval_blocks(Dynamic { n, k }, x, ws, &mut a),
+    }
+    a
+}
+
+/// The state and parameter counts of a kernel: known at compile time for the shapes turgor
+/// uses (the compiler then unrolls the short loops of the one body), at run time otherwise.
+trait Shape: Copy {
+    fn n(self) -> usize;
+    fn k(self) -> usize;
+}
+
+#[derive(Clone, Copy)]
+struct Fixed<const N: usize, const K: usize>;
+
+impl<const N: usize, const K: usize> Shape for Fixed<N, K> {
+    #[inline(always)]
+    fn n(self) -> usize {
+        N
+    }
+    #[inline(always)]
+    fn k(self) -> usize {
+        K
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Dynamic {
+    n: usize,
+    k: usize,
+}
+
+impl Shape for Dynamic {
+    fn n(self) -> usize {
+        self.n
+    }
+    fn k(self) -> usize {
+        self.k
+    }
+}
+
+/// The interval blocks `[A_i | B_i]` of the Newton matrix from the node and midpoint
+/// Jacobians in `ws`: `dy_m/dy_i = I/2 + h/8 J_i`, `dy_m/dy_{i+1} = I/2 − h/8 J_{i+1}`,
+/// `dy_m/dp = −h/8 (F_p,i+1 − F_p,i)`.
+#[inline(always)]
+fn interval_blocks<S: Shape>(shape: S, x: &[f64], ws: &Workspace, a: &mut AbdMatrix) {
+    let (n, k) = (shape.n(), shape.k());
+    let m = n + k;
+    let nodes = x.len();
+    // Scratch for the products: on the stack for the small blocks of every problem here.
+    let (mut stack_l, mut stack_r, mut stack_p) = ([0.0; 64], [0.0; 64], [0.0; 32]);
+    let mut heap = Vec::new();
+    let (t_left, t_right, t_p): (&mut [f64], &mut [f64], &mut [f64]) = if n * n <= 64 && n * k <= 32
+    {
+        (
+            &mut stack_l[..n * n],
+            &mut stack_r[..n * n],
+            &mut stack_p[..n * k],
+        )
+    } else {
+        heap.resize(2 * n * n + n * k, 0.0);
+        let (l, rest) = heap.split_at_mut(n * n);
+        let (r, p) = rest.split_at_mut(n * n);
+        (l, r, p)
+    };
     for i in 0..nodes - 1 {
         let h = x[i + 1] - x[i];
         let ji = &ws.jy_node[i * n * n..(i + 1) * n * n];
@@ -268,7 +333,6 @@ pub fn jacobian<P: BvpProblem + ?Sized>(
             row[m + n + r] = 1.0;
         }
     }
-    a
 }
 
 /// `∂f/∂y`, `∂f/∂p` at the interval midpoints of the last [`residual`] into `ws`.
@@ -499,4 +563,53 @@ pub fn rms_residuals<P: BvpProblem + ?Sized>(
         out.push((0.5 * (32.0 / 45.0 * rmid + 49.0 / 90.0 * (rs[0] + rs[1]))).sqrt());
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn compiled_shapes_give_bitwise_the_run_time_blocks() {
+        // Random node and midpoint Jacobians (with zeros, as in block-sparse problems).
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut rng = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            let v = (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+            if v.abs() < 0.1 {
+                0.0
+            } else {
+                v
+            }
+        };
+        for (n, k) in [(4, 2), (4, 1), (8, 3)] {
+            let nodes = 7;
+            let x: Vec<f64> = (0..nodes).map(|i| (i as f64 / 6.0).powf(1.2)).collect();
+            let mut ws = Workspace::default();
+            ws.ensure(nodes, n, k);
+            for v in [
+                &mut ws.jy_node,
+                &mut ws.jp_node,
+                &mut ws.jy_mid,
+                &mut ws.jp_mid,
+            ] {
+                v.iter_mut().for_each(|e| *e = rng());
+            }
+            let na = (n + k) / 2;
+            let (mut fixed, mut run_time) = (
+                AbdMatrix::zeros(n + k, na, nodes),
+                AbdMatrix::zeros(n + k, na, nodes),
+            );
+            match (n, k) {
+                (4, 2) => interval_blocks(Fixed::<4, 2>, &x, &ws, &mut fixed),
+                (4, 1) => interval_blocks(Fixed::<4, 1>, &x, &ws, &mut fixed),
+                _ => interval_blocks(Fixed::<8, 3>, &x, &ws, &mut fixed),
+            }
+            interval_blocks(Dynamic { n, k }, &x, &ws, &mut run_time);
+            let bits = |a: &AbdMatrix| a.blocks.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&fixed), bits(&run_time), "n = {n}, k = {k}");
+        }
+    }
 }
