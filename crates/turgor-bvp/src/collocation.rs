@@ -417,6 +417,23 @@ pub fn stage_derivatives(
     terms: &DataTerms,
     ws: &Workspace,
 ) -> StageDerivatives {
+    match (n, k) {
+        (4, 2) => stage_derivatives_of(Fixed::<4, 2>, x, dy, dp, terms, ws),
+        (8, 3) => stage_derivatives_of(Fixed::<8, 3>, x, dy, dp, terms, ws),
+        _ => stage_derivatives_of(Dynamic { n, k }, x, dy, dp, terms, ws),
+    }
+}
+
+#[inline(always)]
+fn stage_derivatives_of<S: Shape>(
+    shape: S,
+    x: &[f64],
+    dy: &[f64],
+    dp: &[f64],
+    terms: &DataTerms,
+    ws: &Workspace,
+) -> StageDerivatives {
+    let (n, k) = (shape.n(), shape.k());
     let nodes = x.len();
     let tangent = |jy: &[f64], jp: &[f64], dy: &[f64], fq: &[f64], out: &mut [f64]| {
         for (r, o) in out.iter_mut().enumerate() {
