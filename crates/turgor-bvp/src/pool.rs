@@ -12,25 +12,24 @@ use std::cell::RefCell;
 
 /// Buffers kept per size class at most.
 const PER_CLASS: usize = 12;
-/// Entries a size class may hold (`2^18`, 2 MB): 12 buffers of the small classes, fewer of the
-/// large ones, none from `2^19` entries up (large meshes allocate afresh rather than pin
-/// memory after the solve). Each class has its own limit, so large buffers never crowd out
-/// the small ones every solve needs; a thread holds at most ~20 MB.
-const CLASS_BUDGET: usize = 1 << 18;
+/// Classes below this (buffers under `2^15` entries, 256 kB) always have room for
+/// [`PER_CLASS`] buffers (at most ~6 MB in all), so large buffers never crowd out the small
+/// ones every solve needs.
+const SMALL_CLASSES: usize = 15;
+/// Entries the larger classes may hold together (32 MB): fine meshes reuse their matrices,
+/// and a huge solve does not pin more than this after it.
+const LARGE_BUDGET: usize = 4 << 20;
 /// Classes above the smallest sufficient one that are searched (a buffer at most 8× too
 /// large is taken; larger ones are left for larger requests).
 const REACH: usize = 3;
-/// Size classes (capacities in `[2^c, 2^{c+1})`) that can hold a buffer.
-const CLASSES: usize = 19;
-
-/// How many buffers class `c` keeps.
-fn class_limit(c: usize) -> usize {
-    (CLASS_BUDGET >> c).min(PER_CLASS)
-}
+/// Size classes (capacities in `[2^c, 2^{c+1})`).
+const CLASSES: usize = 40;
 
 #[derive(Default)]
 struct Pool {
     classes: Vec<Vec<Vec<f64>>>,
+    /// Entries held in the classes from [`SMALL_CLASSES`] up.
+    large: usize,
 }
 
 thread_local! {
@@ -52,7 +51,11 @@ fn take(len: usize) -> Vec<f64> {
     POOL.with(|p| {
         let mut p = p.borrow_mut();
         let top = (need + REACH).min(p.classes.len());
-        (need..top).find_map(|c| p.classes[c].pop())
+        let v = (need..top).find_map(|c| p.classes[c].pop())?;
+        if floor_log2(v.capacity()) >= SMALL_CLASSES {
+            p.large -= v.capacity();
+        }
+        Some(v)
     })
     // New buffers get a power-of-two capacity, the smallest their class serves again.
     .unwrap_or_else(|| Vec::with_capacity(1 << need))
@@ -90,9 +93,16 @@ pub(crate) fn give(v: &mut Vec<f64>) {
         if p.classes.is_empty() {
             p.classes.resize_with(CLASSES, Vec::new);
         }
-        if p.classes[c].len() < class_limit(c) {
-            p.classes[c].push(std::mem::take(v));
+        if p.classes[c].len() >= PER_CLASS {
+            return;
         }
+        if c >= SMALL_CLASSES {
+            if p.large + cap > LARGE_BUDGET {
+                return;
+            }
+            p.large += cap;
+        }
+        p.classes[c].push(std::mem::take(v));
     });
 }
 
@@ -124,25 +134,28 @@ mod tests {
         for b in &mut big {
             give(b);
         }
-        // ... leave room for the small ones, and every class stays within its limit.
+        // ... leave room for the small ones, and the pool stays within its budget.
         let mut small = empty(1000);
         let ptr = small.as_ptr();
         give(&mut small);
         assert_eq!(empty(1000).as_ptr(), ptr);
         POOL.with(|p| {
             let p = p.borrow();
-            let held: usize = p.classes.iter().flatten().map(Vec::capacity).sum();
-            assert!(held <= 20 << 20, "{held} entries");
-            for (c, class) in p.classes.iter().enumerate() {
-                assert!(class.len() <= class_limit(c));
-            }
+            let large: usize = p.classes[SMALL_CLASSES..]
+                .iter()
+                .flatten()
+                .map(Vec::capacity)
+                .sum();
+            assert_eq!(large, p.large);
+            assert!(large <= LARGE_BUDGET);
+            assert!(p.classes.iter().all(|c| c.len() <= PER_CLASS));
         });
-        let mut huge = Vec::with_capacity(1 << 20);
+        let mut huge = Vec::with_capacity(LARGE_BUDGET + 1);
         give(&mut huge);
         assert_eq!(
             huge.capacity(),
-            1 << 20,
-            "buffers of 8 MB and more are not kept"
+            LARGE_BUDGET + 1,
+            "a buffer over the budget is not kept"
         );
     }
 }
