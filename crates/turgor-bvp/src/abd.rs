@@ -119,9 +119,11 @@ impl AbdMatrix {
 
     /// Factor the matrix. Fails if a pivot is zero or not finite.
     ///
-    /// Block sizes 2…12 use a kernel compiled for that size ([`Self::factor_fixed`]); it
-    /// performs the same operations in the same order as the general one, so the factors
-    /// are bitwise the same (tested).
+    /// The shapes `(m, na)` of turgor's problems — (6, 3) the half cell, (5, 3) the moment
+    /// response, (11, 6) the whole cell — and (2, 1) (a scalar second-order equation) use a
+    /// kernel compiled for that shape ([`Self::factor_fixed`]); it performs the same
+    /// operations in the same order as the general one, so the factors are bitwise the same
+    /// (tested).
     pub fn factor(&self) -> Result<AbdLu, BvpError> {
         macro_rules! fixed {
             ($(($m:literal, $na:literal) => $w:literal),*) => {
@@ -131,7 +133,7 @@ impl AbdMatrix {
                 }
             };
         }
-        fixed!((5, 3) => 10, (6, 3) => 12, (11, 6) => 22, (2, 1) => 4, (12, 0) => 24)
+        fixed!((5, 3) => 10, (6, 3) => 12, (11, 6) => 22, (2, 1) => 4)
     }
 
     /// [`Self::factor`] for block size `M` (`W = 2M`). The panel lives on the stack as
@@ -395,7 +397,7 @@ impl AbdLu {
                 }
             };
         }
-        fixed!((5, 3) => 10, (6, 3) => 12, (11, 6) => 22, (2, 1) => 4, (12, 0) => 24)
+        fixed!((5, 3) => 10, (6, 3) => 12, (11, 6) => 22, (2, 1) => 4)
     }
 
     /// [`Self::solve_in_place`] for block size `M` (`W = 2M`): the same operations in the
@@ -601,7 +603,7 @@ mod tests {
     #[test]
     fn fixed_size_kernels_are_bitwise_the_general_ones() {
         let mut seed = 0x0fed_cba9_8765_4321;
-        for &(m, na, nodes) in &[(2, 1, 4), (5, 3, 40), (6, 3, 33), (11, 6, 20), (12, 0, 3)] {
+        for &(m, na, nodes) in &[(2, 1, 4), (5, 3, 40), (6, 3, 33), (11, 6, 20)] {
             let mut a = random_abd(m, na, nodes, &mut seed);
             // Structural zeros (as in collocation Jacobians) exercise the skipped updates.
             for (k, v) in a.blocks.iter_mut().enumerate() {
