@@ -52,7 +52,7 @@ fn solve_prints_a_table_by_default() {
 
 #[test]
 fn looser_error_target_stays_within_its_claim() {
-    // `--tol 1e-5 --error-tol 1e-7` (the fast setting of the README's performance section):
+    // `--tol 1e-5 --error-tol 1e-7` (the fast setting suggested by `--help`):
     // the claimed estimate meets the target and the outputs stay within it of the default
     // (1e-9) solution.
     let args = [
