@@ -424,13 +424,7 @@ impl AbdLu {
             rhs[i * M..(i + 1) * M].copy_from_slice(&v[..M]);
             v.copy_within(M..q, 0);
         }
-        let off = self.nblocks * M;
-        let mut last_v = [0.0f64; M];
-        last_v[..na].copy_from_slice(&v[..na]);
-        last_v[na..].copy_from_slice(&rhs[off + na..off + M]);
-        apply_lower(&self.last, M, M, &self.last_piv, &mut last_v);
-        upper_solve(&self.last, M, &mut last_v);
-        rhs[off..off + M].copy_from_slice(&last_v);
+        self.solve_last_block(&v[..na], rhs, &mut [0.0f64; M]);
         for i in (0..self.nblocks).rev() {
             let (head, tail) = rhs.split_at_mut((i + 1) * M);
             let zi: &mut [f64; M] = (&mut head[i * M..]).try_into().expect("block of M entries");
@@ -457,6 +451,18 @@ impl AbdLu {
         }
     }
 
+    /// The last square block of both kernels: `[carry; right rows]` solved into the last
+    /// block column of `rhs` (`scratch`: `m` entries).
+    fn solve_last_block(&self, carry: &[f64], rhs: &mut [f64], scratch: &mut [f64]) {
+        let (m, na) = (self.m, self.na);
+        let off = self.nblocks * m;
+        scratch[..na].copy_from_slice(carry);
+        scratch[na..].copy_from_slice(&rhs[off + na..off + m]);
+        apply_lower(&self.last, m, m, &self.last_piv, scratch);
+        upper_solve(&self.last, m, scratch);
+        rhs[off..off + m].copy_from_slice(scratch);
+    }
+
     /// The general kernel of [`Self::solve_in_place`] (any block size).
     fn solve_general(&self, rhs: &mut [f64]) {
         let m = self.m;
@@ -476,14 +482,7 @@ impl AbdLu {
             rhs[i * m..(i + 1) * m].copy_from_slice(&v[..m]);
             carry.copy_from_slice(&v[m..]);
         }
-        // Last block.
-        let off = self.nblocks * m;
-        let mut last_v = vec![0.0; m];
-        last_v[..na].copy_from_slice(&carry);
-        last_v[na..].copy_from_slice(&rhs[off + na..off + m]);
-        apply_lower(&self.last, m, m, &self.last_piv, &mut last_v);
-        upper_solve(&self.last, m, &mut last_v);
-        rhs[off..off + m].copy_from_slice(&last_v);
+        self.solve_last_block(&carry, rhs, &mut vec![0.0; m]);
         // Back substitution.
         for i in (0..self.nblocks).rev() {
             let (head, tail) = rhs.split_at_mut((i + 1) * m);

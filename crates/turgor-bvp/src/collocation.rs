@@ -97,6 +97,16 @@ pub fn zero_state<P: BvpProblem + ?Sized>(problem: &P, x: &[f64], ws: &mut Works
     ws.mid_jacobians_valid = false;
 }
 
+/// The Lobatto IIIA stage value at the midpoint of an interval of length `h`,
+/// `y_m = (y_i + y_{i+1})/2 − h/8 (f_{i+1} − f_i)`, into `out`. It is linear, so given the
+/// derivatives of `y` and `f` it gives the stage's derivative.
+#[inline]
+pub fn stage_value(h: f64, yi: &[f64], yj: &[f64], fi: &[f64], fj: &[f64], out: &mut [f64]) {
+    for (c, o) in out.iter_mut().enumerate() {
+        *o = 0.5 * (yi[c] + yj[c]) - 0.125 * h * (fj[c] - fi[c]);
+    }
+}
+
 /// Size of the residual / unknown vector for `nodes` mesh nodes.
 pub fn system_size<P: BvpProblem + ?Sized>(problem: &P, nodes: usize) -> usize {
     nodes * (problem.n_states() + problem.n_params())
@@ -126,10 +136,7 @@ pub fn residual<P: BvpProblem + ?Sized>(
         let yj = &y[(i + 1) * n..(i + 2) * n];
         let fi = &ws.f[i * n..(i + 1) * n];
         let fj = &ws.f[(i + 1) * n..(i + 2) * n];
-        let ym = &mut ws.ymid[i * n..(i + 1) * n];
-        for c in 0..n {
-            ym[c] = 0.5 * (yi[c] + yj[c]) - 0.125 * h * (fj[c] - fi[c]);
-        }
+        stage_value(h, yi, yj, fi, fj, &mut ws.ymid[i * n..(i + 1) * n]);
         ws.xmid[i] = x[i] + 0.5 * h;
     }
     problem.rhs_batch(&ws.xmid, &ws.ymid, p, &mut ws.fmid);
@@ -462,10 +469,15 @@ fn stage_derivatives_of<S: Shape>(
     let mut dfm = vec![0.0; (nodes - 1) * n];
     for i in 0..nodes - 1 {
         let h = x[i + 1] - x[i];
-        let (a, b) = (i * n, (i + 1) * n);
-        for c in 0..n {
-            dym[a + c] = 0.5 * (dy[a + c] + dy[b + c]) - 0.125 * h * (df[b + c] - df[a + c]);
-        }
+        let (a, b, e) = (i * n, (i + 1) * n, (i + 2) * n);
+        stage_value(
+            h,
+            &dy[a..b],
+            &dy[b..e],
+            &df[a..b],
+            &df[b..e],
+            &mut dym[a..b],
+        );
         tangent(
             &ws.jy_mid[a * n..b * n],
             &ws.jp_mid[i * n * k..(i + 1) * n * k],

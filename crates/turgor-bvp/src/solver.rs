@@ -194,6 +194,12 @@ fn weighted_norm(delta: &[f64], w: &[f64]) -> f64 {
     worst
 }
 
+/// `out = −res` (reusing `out`'s buffer): the right-hand side of a Newton correction.
+fn negate_into(res: &[f64], out: &mut Vec<f64>) {
+    out.clear();
+    out.extend(res.iter().map(|v| -v));
+}
+
 fn apply_step(sol: &mut Solution, delta: &[f64], k: usize, scale: f64) {
     let n = sol.n;
     let m = n + k;
@@ -247,7 +253,8 @@ fn newton_from<P: BvpProblem + ?Sized>(
     let w = weights(sol, k);
     let same_mesh = |l: &&Linearization| l.x == sol.x && l.lu.dim() == size;
     if let Some(lu) = reuse.filter(same_mesh).map(|l| &l.lu) {
-        let mut step: Vec<f64> = res.iter().map(|v| -v).collect();
+        let mut step = Vec::with_capacity(size);
+        negate_into(&res, &mut step);
         lu.solve_in_place(&mut step);
         let norm = weighted_norm(&step, &w);
         if norm.is_finite()
@@ -259,17 +266,13 @@ fn newton_from<P: BvpProblem + ?Sized>(
     }
     let mut last = f64::INFINITY;
     // Buffers of the iteration: the Newton and simplified corrections, the iterate.
-    let negated = |res: &[f64], out: &mut Vec<f64>| {
-        out.clear();
-        out.extend(res.iter().map(|v| -v));
-    };
     let (mut delta, mut simp) = (Vec::with_capacity(size), Vec::with_capacity(size));
     let (mut base_y, mut base_p) = (sol.y.clone(), sol.p.clone());
     for it in 0..opts.max_newton_iterations {
         let jac = collocation::jacobian(problem, &sol.x, &sol.y, &sol.p, &mut ws);
         let lu = jac.factor()?;
         ws.recycle(jac);
-        negated(&res, &mut delta);
+        negate_into(&res, &mut delta);
         lu.solve_in_place(&mut delta);
         let nrm = weighted_norm(&delta, &w);
         if !nrm.is_finite() {
@@ -295,7 +298,7 @@ fn newton_from<P: BvpProblem + ?Sized>(
             apply_step(sol, &delta, k, lambda);
             let finite = collocation::residual(problem, &sol.x, &sol.y, &sol.p, &mut ws, &mut res);
             if finite {
-                negated(&res, &mut simp);
+                negate_into(&res, &mut simp);
                 lu.solve_in_place(&mut simp);
                 let ns = weighted_norm(&simp, &w);
                 if ns.is_finite() && ns <= (1.0 - 0.25 * lambda) * nrm {
@@ -377,8 +380,7 @@ fn chord_steps<P: BvpProblem + ?Sized>(
         p0.copy_from_slice(&sol.p);
         apply_step(sol, &step, k, 1.0);
         let finite = collocation::residual(problem, &sol.x, &sol.y, &sol.p, ws, res);
-        next.clear();
-        next.extend(res.iter().map(|v| -v));
+        negate_into(res, &mut next);
         let ns = if finite {
             lu.solve_in_place(&mut next);
             weighted_norm(&next, w)
@@ -499,7 +501,12 @@ pub fn solve_fixed_mesh<P: BvpProblem + ?Sized>(
     guess: Solution,
     opts: &SolverOptions,
 ) -> Result<Solution, BvpError> {
-    solve_fixed_mesh_with_workspace(problem, guess, opts).map(|(sol, _)| sol)
+    let mut sol = guess;
+    let (ws, res, iters) = newton(problem, &mut sol, opts)?;
+    let rms = collocation::rms_residuals(problem, &sol.x, &sol.y, &sol.p, &ws, &res);
+    sol.max_residual = rms.iter().copied().fold(0.0, f64::max);
+    sol.newton_iterations = iters;
+    Ok(sol)
 }
 
 /// [`solve_fixed_mesh`] and the factored Newton matrix at the solution (as
@@ -516,19 +523,6 @@ pub fn solve_fixed_mesh_linearized<P: BvpProblem + ?Sized>(
     sol.newton_iterations = iters;
     let lin = Linearization::with_workspace(problem, &sol, ws)?;
     Ok((sol, lin))
-}
-
-fn solve_fixed_mesh_with_workspace<P: BvpProblem + ?Sized>(
-    problem: &P,
-    guess: Solution,
-    opts: &SolverOptions,
-) -> Result<(Solution, Workspace), BvpError> {
-    let mut sol = guess;
-    let (ws, res, iters) = newton(problem, &mut sol, opts)?;
-    let rms = collocation::rms_residuals(problem, &sol.x, &sol.y, &sol.p, &ws, &res);
-    sol.max_residual = rms.iter().copied().fold(0.0, f64::max);
-    sol.newton_iterations = iters;
-    Ok((sol, ws))
 }
 
 /// The derivative of a discrete solution with respect to a datum: node values (node-major)

@@ -4,7 +4,7 @@
 use crate::model::{stretch, CellModel, Forces, N_STATES, PHI, T, W};
 use crate::walls::Cell;
 use serde::Serialize;
-use turgor_bvp::collocation::hermite;
+use turgor_bvp::collocation::{hermite, stage_value};
 use turgor_bvp::Solution;
 
 /// Scalar outputs of one discrete solution, dimensionless as in [`CellModel`]
@@ -28,11 +28,16 @@ pub struct Scalars {
 /// Midpoint state of interval `i` of the Lobatto IIIA solution (the collocation stage).
 fn midpoint(sol: &Solution, i: usize, out: &mut [f64]) {
     let n = sol.n;
-    let h = sol.x[i + 1] - sol.x[i];
-    for c in 0..n {
-        out[c] = 0.5 * (sol.y[i * n + c] + sol.y[(i + 1) * n + c])
-            - 0.125 * h * (sol.f[(i + 1) * n + c] - sol.f[i * n + c]);
-    }
+    let (a, b, e) = (i * n, (i + 1) * n, (i + 2) * n);
+    let (y, f) = (&sol.y, &sol.f);
+    stage_value(
+        sol.x[i + 1] - sol.x[i],
+        &y[a..b],
+        &y[b..e],
+        &f[a..b],
+        &f[b..e],
+        out,
+    );
 }
 
 fn strain_at(model: &CellModel, forces: &Forces, y: &[f64], walls: &[(usize, f64)]) -> f64 {

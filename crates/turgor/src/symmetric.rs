@@ -24,6 +24,7 @@ use crate::model::{
     datum_derivative, wall_data_derivative, wall_jacobian, wall_rhs, CellModel, Datum, Forces, PHI,
     T, W,
 };
+use turgor_bvp::collocation::stage_value;
 use turgor_bvp::{BvpProblem, DataDerivative, Solution, StageDerivatives};
 
 /// Index of `w` in the half model's parameters `[w, t]`.
@@ -240,11 +241,9 @@ impl<'a> MomentResponse<'a> {
             r.table.push(r.linearise(&y[4 * i..4 * i + 4]));
             if i + 1 < base.nodes() {
                 // The Lobatto IIIA stage value at the midpoint (collocation::residual).
+                let (a, b, e) = (4 * i, 4 * (i + 1), 4 * (i + 2));
                 let h = x[i + 1] - x[i];
-                for c in 0..4 {
-                    let (a, b) = (4 * i + c, 4 * (i + 1) + c);
-                    ym[c] = 0.5 * (y[a] + y[b]) - 0.125 * h * (f[b] - f[a]);
-                }
+                stage_value(h, &y[a..b], &y[b..e], &f[a..b], &f[b..e], &mut ym);
                 r.table.push(r.linearise(&ym));
             }
         }
