@@ -4,7 +4,10 @@
 //! converged solution at `λ₀`, [`continuation`] walks to each target in turn: it predicts with
 //! the exact tangent `dZ/dλ` (one solve with the factored Newton matrix), corrects with
 //! [`solve`] (Newton plus mesh refinement), and adapts the step to the Newton effort. Steps are
-//! taken in `λ` or in `ln λ` ([`StepScale`]).
+//! taken in `λ` or in `ln λ` ([`StepScale`]). A corrector that converges outside the family's
+//! admissible set ([`Family::admissible`]: typically a state on another solution branch,
+//! reached by a step too long for the predictor) is rejected like a failed one: the step is
+//! retried shorter.
 
 use crate::error::BvpError;
 use crate::problem::{BvpProblem, DataDerivative};
@@ -21,6 +24,13 @@ pub trait Family {
     fn problem(&self, lambda: f64) -> Self::Problem;
     /// `∂(problem)/∂λ` at `λ`.
     fn derivative(&self, lambda: f64) -> Self::Derivative;
+    /// Whether a converged solution at `λ` belongs to the branch being followed (for a
+    /// physical model: is physically admissible). Newton can converge to another root of the
+    /// discrete system after a long step; such a corrector is rejected and the step retried
+    /// shorter. All solutions are admissible unless the family says otherwise.
+    fn admissible(&self, _lambda: f64, _sol: &Solution) -> bool {
+        true
+    }
 }
 
 /// The coordinate in which steps are measured.
@@ -184,7 +194,15 @@ where
                     *v += dl * d;
                 }
                 let next_problem = family.problem(next);
-                match solve_linearized(&next_problem, guess, &sopts, Some(&lin)) {
+                let corrected = solve_linearized(&next_problem, guess, &sopts, Some(&lin))
+                    .and_then(|(new, new_lin)| {
+                        if family.admissible(next, &new) {
+                            Ok((new, new_lin))
+                        } else {
+                            Err(BvpError::Inadmissible)
+                        }
+                    });
+                match corrected {
                     Ok((new, new_lin)) => {
                         let iters = new.newton_iterations;
                         lin = new_lin;

@@ -19,6 +19,10 @@ pub enum BvpError {
         "mesh refinement needs more than {max_nodes} nodes (max relative residual {residual:.3e})"
     )]
     TooManyNodes { max_nodes: usize, residual: f64 },
+    /// Newton converged, but to a state outside the admissible set of the family being followed
+    /// ([`crate::continuation::Family::admissible`]).
+    #[error("Newton converged to an inadmissible state (another solution branch)")]
+    Inadmissible,
     /// The problem or the initial guess is malformed.
     #[error("invalid input: {0}")]
     Invalid(String),

@@ -999,4 +999,88 @@ mod tests {
             .fold(0.0, f64::max);
         assert!(moved < 1e-13, "{moved:e}");
     }
+
+    /// A family whose correctors are inadmissible after steps longer than `max_step` (standing
+    /// in for a long step that lands on another branch), or always.
+    struct Picky {
+        max_step: f64,
+        last: std::cell::Cell<f64>,
+        rejected: std::cell::Cell<usize>,
+    }
+    impl crate::continuation::Family for Picky {
+        type Problem = Bratu;
+        type Derivative = BratuDlambda;
+        fn problem(&self, lambda: f64) -> Bratu {
+            Bratu { lambda }
+        }
+        fn derivative(&self, _lambda: f64) -> BratuDlambda {
+            BratuDlambda
+        }
+        fn admissible(&self, lambda: f64, _sol: &Solution) -> bool {
+            let ok = lambda - self.last.get() <= self.max_step;
+            if ok {
+                self.last.set(lambda);
+            } else {
+                self.rejected.set(self.rejected.get() + 1);
+            }
+            ok
+        }
+    }
+
+    fn bratu_start() -> Solution {
+        let x = uniform(0.0, 1.0, 11);
+        let guess = Solution::guess(x, vec![0.0; 22], vec![], 2).unwrap();
+        solve(&Bratu { lambda: 0.0 }, guess, &SolverOptions::default()).unwrap()
+    }
+
+    #[test]
+    fn inadmissible_correctors_are_retried_with_shorter_steps() {
+        use crate::continuation::{continuation, ContinuationError, ContinuationOptions};
+        let opts = ContinuationOptions {
+            initial_step: 1.0,
+            ..Default::default()
+        };
+        let picky = Picky {
+            max_step: 0.3,
+            last: 0.0.into(),
+            rejected: 0.into(),
+        };
+        let end = continuation(
+            &picky,
+            bratu_start(),
+            0.0,
+            &[1.0],
+            &opts,
+            |_, _, _, _, _| Ok::<(), ()>(()),
+        )
+        .unwrap();
+        // The first step (to λ = 1) was rejected; the accepted path took steps ≤ 0.3 and
+        // reached λ = 1 on the lower branch.
+        assert!(picky.rejected.get() >= 1);
+        assert_eq!(picky.last.get(), 1.0);
+        assert!((end.eval(0.5)[0] - bratu_exact(0.5)).abs() < 1e-6);
+        // Never admissible: the continuation gives up where it started, saying why.
+        let never = Picky {
+            max_step: -1.0,
+            last: 0.0.into(),
+            rejected: 0.into(),
+        };
+        let err = continuation(
+            &never,
+            bratu_start(),
+            0.0,
+            &[1.0],
+            &opts,
+            |_, _, _, _, _| Ok::<(), ()>(()),
+        )
+        .unwrap_err();
+        match err {
+            ContinuationError::Failed(f) => {
+                assert_eq!(f.cause, BvpError::Inadmissible);
+                assert_eq!(f.reached, 0.0);
+                assert!(f.step <= opts.min_step);
+            }
+            other => panic!("{other}"),
+        }
+    }
 }

@@ -42,6 +42,16 @@ pub const PHI: usize = 1;
 /// Index of `t`.
 pub const T: usize = 2;
 
+/// Whether parameters `[w, φ, t]` describe a cell that is not turned inside out (MODEL.md
+/// §1): the lateral walls' midpoints a positive distance `w` apart, a positive lateral length
+/// `t`, and the lateral walls short of horizontal, `|φ| < π/2` (the closing relations divide
+/// by `cos φ`). Newton, started far from the solution, can converge to roots of the discrete
+/// system outside this set (e.g. `w < 0`, `φ ≈ π`); the pressure and moment continuations
+/// reject them.
+pub fn admissible(params: &[f64]) -> bool {
+    params[W] > 0.0 && params[T] > 0.0 && params[PHI].abs() < FRAC_PI_2
+}
+
 /// One surface wall in dimensionless form.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WallParams {
@@ -519,6 +529,19 @@ mod tests {
     use super::*;
     use crate::walls::{LateralWall, SurfaceWall};
     use turgor_bvp::check_jacobians;
+
+    #[test]
+    fn inside_out_cells_are_inadmissible() {
+        assert!(admissible(&[0.9, 0.0, 0.5]));
+        assert!(admissible(&[0.9, -1.5, 0.5]));
+        // A root of the discrete system that a too-long continuation step once reached
+        // (census case 5 with steps of e² in pressure): w < 0, φ ≈ π.
+        assert!(!admissible(&[-0.81, 2.98, 0.2]));
+        assert!(!admissible(&[0.9, FRAC_PI_2, 0.5]));
+        assert!(!admissible(&[0.9, 0.0, -0.1]));
+        assert!(!admissible(&[0.0, 0.0, 0.5]));
+        assert!(!admissible(&[f64::NAN, 0.0, 0.5]));
+    }
 
     fn asymmetric_model() -> CellModel {
         let top = SurfaceWall {

@@ -310,6 +310,9 @@ impl Family for LoadFamily {
             datum: self.datum,
         }
     }
+    fn admissible(&self, _lambda: f64, sol: &Solution) -> bool {
+        crate::model::admissible(&sol.p)
+    }
 }
 
 /// Pressure continuation of a mirror-symmetric cell on its top wall ([`crate::symmetric`]).
@@ -328,6 +331,9 @@ impl Family for HalfPressureFamily {
             model: self.problem(lambda),
             datum: Datum::Pressure,
         }
+    }
+    fn admissible(&self, _lambda: f64, sol: &Solution) -> bool {
+        HalfCellModel::admissible(&sol.p)
     }
 }
 
@@ -686,6 +692,9 @@ fn evaluate<D: Discretization>(
         .all(|(_, v)| v.is_none_or(f64::is_finite));
     if !finite {
         return Err(fail(turgor_bvp::BvpError::NonFinite));
+    }
+    if !crate::model::admissible(&out.solution.p) {
+        return Err(fail(turgor_bvp::BvpError::Inadmissible));
     }
     Ok(out)
 }

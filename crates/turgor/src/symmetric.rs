@@ -56,6 +56,11 @@ impl HalfCellModel {
     fn full_params(p: &[f64]) -> [f64; 3] {
         [p[HW], 0.0, p[HT]]
     }
+
+    /// [`crate::model::admissible`] for the half model's parameters `[w, t]`.
+    pub fn admissible(p: &[f64]) -> bool {
+        crate::model::admissible(&Self::full_params(p))
+    }
 }
 
 impl BvpProblem for HalfCellModel {
