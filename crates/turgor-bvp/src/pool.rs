@@ -138,7 +138,8 @@ mod tests {
         let mut small = empty(1000);
         let ptr = small.as_ptr();
         give(&mut small);
-        assert_eq!(empty(1000).as_ptr(), ptr);
+        let again = empty(1000);
+        assert_eq!(again.as_ptr(), ptr);
         POOL.with(|p| {
             let p = p.borrow();
             let large: usize = p.classes[SMALL_CLASSES..]

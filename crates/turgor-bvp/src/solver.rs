@@ -61,7 +61,7 @@ impl Solution {
                 "the mesh needs at least two nodes".into(),
             ));
         }
-        if x.windows(2).any(|w| !(w[1] > w[0])) || x.iter().any(|v| !v.is_finite()) {
+        if x.iter().any(|v| !v.is_finite()) || x.windows(2).any(|w| w[1] <= w[0]) {
             return Err(BvpError::Invalid(
                 "mesh nodes must be finite and strictly increasing".into(),
             ));

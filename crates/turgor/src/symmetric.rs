@@ -290,7 +290,7 @@ impl<'a> MomentResponse<'a> {
         let x = &self.base.x;
         let at = move |k: usize| {
             let i = k / 2;
-            if k % 2 == 0 {
+            if k.is_multiple_of(2) {
                 x[i]
             } else {
                 x[i] + 0.5 * (x[i + 1] - x[i])

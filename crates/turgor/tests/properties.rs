@@ -108,8 +108,8 @@ proptest! {
 
     #[test]
     fn bad_numbers_are_typed_errors(x in prop_oneof![Just(f64::NAN), Just(f64::INFINITY), Just(-1.0), Just(0.0), Just(f64::NEG_INFINITY)]) {
-        prop_assert!(matches!(Cell::symmetric(x, 1e-4, 0.5), Err(_)));
-        prop_assert!(matches!(Cell::symmetric(0.5, x, 0.5), Err(_)));
+        prop_assert!(Cell::symmetric(x, 1e-4, 0.5).is_err());
+        prop_assert!(Cell::symmetric(0.5, x, 0.5).is_err());
         let cell = Cell::symmetric(0.5, 1e-4, 0.5).unwrap();
         if !(x == 0.0) {
             let r = solve(&cell, &Load { pressure: x, moment: 0.0 }, &SolveOptions::default());
@@ -118,7 +118,7 @@ proptest! {
         if !x.is_finite() {
             let r = solve(&cell, &Load { pressure: 0.1, moment: x }, &SolveOptions::default());
             prop_assert!(matches!(r, Err(Error::Input(_))), "moment {}", x);
-            prop_assert!(matches!(Cell::symmetric(0.5, 1e-4, x), Err(_)));
+            prop_assert!(Cell::symmetric(0.5, 1e-4, x).is_err());
         }
     }
 }
