@@ -75,11 +75,16 @@ impl Default for ContinuationOptions {
 
 /// Where and why continuation stopped.
 #[derive(Debug, Clone, PartialEq, Error)]
-#[error("continuation stopped at λ = {reached:.6e} (trying λ = {attempted:.6e}, step {step:.3e}): {cause}")]
+#[error(
+    "continuation stopped at λ = {reached:.6e} on the way to {target:.6e} (trying λ = {attempted:.6e}, \
+     step {step:.3e}): {cause}"
+)]
 pub struct ContinuationFailure {
     /// The last value of `λ` with a converged solution.
     pub reached: f64,
-    /// The value that could not be reached.
+    /// The target being walked to.
+    pub target: f64,
+    /// The value of the last, failed attempt.
     pub attempted: f64,
     /// The last step size tried (in the step coordinate).
     pub step: f64,
@@ -87,6 +92,8 @@ pub struct ContinuationFailure {
     pub cause: BvpError,
     /// The last solution's RMS residual.
     pub residual: f64,
+    /// The unknown parameters of the last converged solution (at `reached`).
+    pub params: Vec<f64>,
 }
 
 /// Continuation failed, or the per-target callback returned an error.
@@ -160,25 +167,22 @@ where
         max_newton_iterations: opts.max_newton_per_step,
         ..opts.solver
     };
-    let failed = |reached: f64, attempted: f64, step: f64, cause: BvpError, sol: &Solution| {
-        ContinuationError::Failed(ContinuationFailure {
-            reached,
-            attempted,
-            step,
-            cause,
-            residual: sol.max_residual,
-        })
-    };
-    let linearize = |lambda: f64, sol: &Solution, target: f64, step: f64| {
-        Linearization::new(&family.problem(lambda), sol)
-            .map_err(|cause| failed(lambda, target, step, cause, sol))
-    };
-    let mut lin = linearize(
-        lambda,
-        &sol,
-        targets.first().copied().unwrap_or(lambda),
-        step,
-    )?;
+    let failed =
+        |reached: f64, target: f64, attempted: f64, step: f64, cause: BvpError, sol: &Solution| {
+            ContinuationError::Failed(ContinuationFailure {
+                reached,
+                target,
+                attempted,
+                step,
+                cause,
+                residual: sol.max_residual,
+                params: sol.p.clone(),
+            })
+        };
+    let mut lin = Linearization::new(&family.problem(lambda), &sol).map_err(|cause| {
+        let target = targets.first().copied().unwrap_or(lambda);
+        failed(lambda, target, lambda, step, cause, &sol)
+    })?;
     for (idx, &target) in targets.iter().enumerate() {
         while lambda != target {
             let problem = family.problem(lambda);
@@ -231,7 +235,7 @@ where
                             _ => step <= opts.min_step,
                         };
                         if give_up {
-                            return Err(failed(lambda, next, step, cause, &sol));
+                            return Err(failed(lambda, target, next, step, cause, &sol));
                         }
                         step = (step * 0.25).max(opts.min_step);
                     }

@@ -19,6 +19,15 @@ pub enum BvpError {
         "mesh refinement needs more than {max_nodes} nodes (max relative residual {residual:.3e})"
     )]
     TooManyNodes { max_nodes: usize, residual: f64 },
+    /// The residual still exceeded the tolerance after the allowed number of mesh refinements.
+    #[error(
+        "the residual was still {residual:.3e} after {rounds} mesh refinements ({nodes} nodes)"
+    )]
+    RefinementsExhausted {
+        rounds: usize,
+        nodes: usize,
+        residual: f64,
+    },
     /// Newton converged, but to a state outside the admissible set of the family being followed
     /// ([`crate::continuation::Family::admissible`]).
     #[error("Newton converged to an inadmissible state (another solution branch)")]

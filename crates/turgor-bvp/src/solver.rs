@@ -469,12 +469,13 @@ fn solve_with_workspace<P: BvpProblem + ?Sized>(
 ) -> Result<(Solution, Workspace), BvpError> {
     let mut sol = guess;
     let mut total_iters = 0;
+    let mut worst = f64::NAN;
     for round in 0..=opts.max_refinements {
         let chord = if round == 0 { reuse } else { None };
         let (ws, res, iters) = newton_from(problem, &mut sol, opts, chord)?;
         total_iters += iters;
         let rms = collocation::rms_residuals(problem, &sol.x, &sol.y, &sol.p, &ws, &res);
-        let worst = rms.iter().copied().fold(0.0, f64::max);
+        worst = rms.iter().copied().fold(0.0, f64::max);
         sol.max_residual = worst;
         sol.newton_iterations = total_iters;
         if worst <= opts.tol {
@@ -489,9 +490,10 @@ fn solve_with_workspace<P: BvpProblem + ?Sized>(
         }
         sol = sol.resample(x);
     }
-    Err(BvpError::TooManyNodes {
-        max_nodes: sol.nodes(),
-        residual: sol.max_residual,
+    Err(BvpError::RefinementsExhausted {
+        rounds: opts.max_refinements,
+        nodes: sol.nodes(),
+        residual: worst,
     })
 }
 
@@ -935,6 +937,27 @@ mod tests {
                 (sens.dy[2 * i] - exact).abs() < 1e-5 * (1.0 + exact.abs()),
                 "at s={s}"
             );
+        }
+    }
+
+    #[test]
+    fn exhausted_refinements_report_the_last_residual() {
+        let guess = Solution::guess(uniform(0.0, 1.0, 11), vec![0.0; 22], vec![], 2).unwrap();
+        let opts = SolverOptions {
+            tol: 1e-10,
+            max_refinements: 0,
+            ..Default::default()
+        };
+        match solve(&Layer { eps: 1e-2 }, guess, &opts) {
+            Err(BvpError::RefinementsExhausted {
+                rounds: 0,
+                nodes,
+                residual,
+            }) => {
+                assert!(nodes > 11, "the refined mesh: {nodes}");
+                assert!(residual.is_finite() && residual > 1e-10, "{residual}");
+            }
+            other => panic!("{other:?}"),
         }
     }
 

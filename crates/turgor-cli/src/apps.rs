@@ -561,6 +561,7 @@ pub fn run_design(args: DesignArgs) -> Result<(), CliError> {
             what: "design objective",
             reached: d.kappa_at_pressure,
             target: 0.0,
+            attempted: 0.0,
             step: 0.0,
             residual: f64::NAN,
             cause: "no design in the search box meets both targets".into(),

@@ -71,8 +71,8 @@ pub fn require_finite(parameter: &str, value: f64) -> Result<f64, InputError> {
 /// The solver could not follow the equilibrium branch to the requested load.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[error(
-    "no converged equilibrium beyond {what} = {reached:.6e} (target {target:.6e}; last step {step:.3e}, \
-     residual {residual:.2e}): {cause}. Try: {suggestion}"
+    "no converged equilibrium beyond {what} = {reached:.6e} (target {target:.6e}; last attempt \
+     {attempted:.6e}, step {step:.3e}, residual {residual:.2e}): {cause}. Try: {suggestion}"
 )]
 pub struct ConvergenceError {
     /// Which load was being continued (`pressure` or `moment`, dimensionless).
@@ -81,6 +81,8 @@ pub struct ConvergenceError {
     pub reached: f64,
     /// The value asked for.
     pub target: f64,
+    /// The value of the last, failed attempt (the target itself when nothing was continued).
+    pub attempted: f64,
     /// The last continuation step.
     pub step: f64,
     /// The RMS residual of the last converged solution.

@@ -88,6 +88,7 @@ pub fn membrane_limit(cell: &Cell, pressure: f64) -> Result<MembraneState, Error
             what: "membrane-limit pressure 𝒫",
             reached: 0.0,
             target: model.pressure,
+            attempted: model.pressure,
             step: 0.0,
             residual: f64::NAN,
             cause: why,

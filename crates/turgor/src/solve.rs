@@ -456,6 +456,7 @@ fn singular_state(pressure: f64, residual: f64, cause: turgor_bvp::BvpError) -> 
         what: "pressure 𝒫",
         reached: pressure,
         target: pressure,
+        attempted: pressure,
         step: 0.0,
         residual,
         cause: cause.to_string(),
@@ -564,6 +565,7 @@ fn evaluate<D: Discretization>(
             what: "pressure",
             reached: model.pressure,
             target: model.pressure,
+            attempted: model.pressure,
             step: 0.0,
             residual,
             cause: format!("the bisected-mesh re-solve failed: {cause}"),
@@ -699,12 +701,26 @@ fn evaluate<D: Discretization>(
     Ok(out)
 }
 
-fn suggestion(datum: Datum) -> String {
+/// Width `w/L̄` beyond which a failed pressure continuation is reported as unbounded inflation.
+const INFLATED_WIDTH: f64 = 5.0;
+
+/// What to try after the continuation in `datum` stopped at `reached`, where the last converged
+/// width was `w` (dimensionless).
+fn suggestion(datum: Datum, reached: f64, w: f64) -> String {
     match datum {
+        Datum::Pressure if w > INFLATED_WIDTH => format!(
+            "a smaller target pressure: the cell inflates without bound (its width is {w:.3e} L̄ at \
+             𝒫 = {reached:.4e}); a wall obeying the model's linear Hooke's law has no equilibrium \
+             beyond a critical pressure (a membrane of radius R stretches by 1/(1 − pR/Y)), and \
+             strains this large are outside the model anyway"
+        ),
         Datum::Pressure => "a smaller target pressure, a larger node budget (--max-nodes) or a looser \
                             tolerance (--tol); at 𝒫 ≳ 1 strains are large and the model's Hooke's law is doubtful"
             .into(),
-        Datum::Moment => "a smaller moment: the branch may fold (snap-through) at this moment".into(),
+        Datum::Moment => format!(
+            "a smaller moment: the branch may fold (snap-through) near μ/(Ȳ L̄) = {reached:.4e}, the \
+             largest moment the cell then carries on this branch"
+        ),
         Datum::Tension => "a smaller applied tension".into(),
     }
 }
@@ -719,11 +735,13 @@ fn convergence_error<E>(e: ContinuationError<E>, datum: Datum) -> Result<Error, 
                 Datum::Tension => "tension τ/Ȳ",
             },
             reached: f.reached,
-            target: f.attempted,
+            target: f.target,
+            attempted: f.attempted,
             step: f.step,
             residual: f.residual,
             cause: f.cause.to_string(),
-            suggestion: suggestion(datum),
+            // `w` has the same index in the whole- and the half-cell models' parameters.
+            suggestion: suggestion(datum, f.reached, f.params.get(W).copied().unwrap_or(0.0)),
         })),
     }
 }
@@ -745,6 +763,7 @@ fn flaccid_solution(cell: &Cell, opts: &SolveOptions) -> Result<(CellModel, Solu
             what: "pressure 𝒫",
             reached: 0.0,
             target: 0.0,
+            attempted: 0.0,
             step: 0.0,
             residual: f64::NAN,
             cause: cause.to_string(),

@@ -29,6 +29,7 @@ use turgor_bvp::{BvpProblem, DataDerivative, Solution, StageDerivatives};
 
 /// Index of `w` in the half model's parameters `[w, t]`.
 const HW: usize = 0;
+const _: () = assert!(HW == crate::model::W, "w has one index in both models");
 /// Index of `t`.
 const HT: usize = 1;
 
