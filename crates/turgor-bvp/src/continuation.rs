@@ -4,14 +4,26 @@
 //! converged solution at `λ₀`, [`continuation`] walks to each target in turn: it predicts with
 //! the exact tangent `dZ/dλ` (one solve with the factored Newton matrix), corrects with
 //! [`solve`] (Newton plus mesh refinement), and adapts the step to the Newton effort. Steps are
-//! taken in `λ` or in `ln λ` ([`StepScale`]). A corrector that converges outside the family's
-//! admissible set ([`Family::admissible`]: typically a state on another solution branch,
-//! reached by a step too long for the predictor) is rejected like a failed one: the step is
-//! retried shorter.
+//! taken in `λ` or in `ln λ` ([`StepScale`]).
+//!
+//! Natural-parameter continuation can leave its branch: after a step too long for the
+//! predictor, Newton may converge to another root of the discrete system, and near a fold
+//! (the largest load the branch carries) it always will. Two checks reject such correctors
+//! like failed ones (the step is retried shorter; at the minimum step the continuation stops
+//! and says where):
+//!
+//! * the family's admissible set ([`Family::admissible`], e.g. no inside-out cells);
+//! * the path defect of the step: the change `ΔZ` must agree with the trapezoid rule on the
+//!   tangents at its two ends, `‖ΔZ − Δλ (Z'₀ + Z'₁)/2‖ ≤ 0.5 ‖ΔZ‖` (weighted max-norms
+//!   at the old nodes, [`MAX_PATH_DEFECT`]). Along one smooth branch the defect is
+//!   `O(Δλ²)` and shrinks with the step; a jump to another branch leaves it `O(1)`. The
+//!   tangent at the new end is the next step's predictor, so the check costs nothing extra.
 
 use crate::error::BvpError;
 use crate::problem::{BvpProblem, DataDerivative};
-use crate::solver::{solve_linearized, Linearization, Solution, SolverOptions};
+use crate::solver::{
+    solve_linearized, weights, Linearization, Sensitivity, Solution, SolverOptions,
+};
 use thiserror::Error;
 
 /// A one-parameter family of boundary-value problems.
@@ -31,6 +43,53 @@ pub trait Family {
     fn admissible(&self, _lambda: f64, _sol: &Solution) -> bool {
         true
     }
+}
+
+/// Largest accepted path defect of a step (module documentation). Steps of the pressure
+/// continuations in turgor's census (1000 cells, 7581 steps) reach 0.27; the first moment step
+/// that jumped past a fold to another branch had 1.9.
+pub const MAX_PATH_DEFECT: f64 = 0.5;
+
+/// Changes `‖ΔZ‖` below this (weighted max-norm) are not checked for a path defect: there the
+/// defect would measure the mesh refinement's change of the discrete solution rather than
+/// the path (a jump to another branch changes the solution by `O(1)`).
+const PATH_DEFECT_FLOOR: f64 = 1e-3;
+
+/// The path defect of a step from `old` (tangent `t0`) to `new` (tangent `t1`) over `Δλ = dl`:
+/// `‖ΔZ − Δλ (t0 + t1)/2‖ / max(‖ΔZ‖, floor)`, in the max-norm weighted by `1/(1 + max|·|)`
+/// of `old`, over the states at the old nodes (which refinement keeps) and the parameters.
+/// `None` if the new mesh does not contain the old nodes.
+fn path_defect(
+    old: &Solution,
+    t0: &Sensitivity,
+    new: &Solution,
+    t1: &Sensitivity,
+    dl: f64,
+) -> Option<f64> {
+    let n = old.n;
+    let w = weights(old, old.p.len());
+    let (mut defect, mut change) = (0.0f64, 0.0f64);
+    let mut add = |w: f64, dz: f64, d0: f64, d1: f64| {
+        defect = defect.max(((dz - 0.5 * dl * (d0 + d1)) * w).abs());
+        change = change.max((dz * w).abs());
+    };
+    let mut j = 0;
+    for (i, &x) in old.x.iter().enumerate() {
+        while j < new.x.len() && new.x[j] < x {
+            j += 1;
+        }
+        if new.x.get(j) != Some(&x) {
+            return None;
+        }
+        for c in 0..n {
+            let (a, b) = (i * n + c, j * n + c);
+            add(w[c], new.y[b] - old.y[a], t0.dy[a], t1.dy[b]);
+        }
+    }
+    for (c, (&p1, &p0)) in new.p.iter().zip(&old.p).enumerate() {
+        add(w[n + c], p1 - p0, t0.dp[c], t1.dp[c]);
+    }
+    Some(defect / change.max(PATH_DEFECT_FLOOR))
 }
 
 /// The coordinate in which steps are measured.
@@ -183,10 +242,9 @@ where
         let target = targets.first().copied().unwrap_or(lambda);
         failed(lambda, target, lambda, step, cause, &sol)
     })?;
+    let mut tangent = lin.sensitivity(&family.problem(lambda), &family.derivative(lambda));
     for (idx, &target) in targets.iter().enumerate() {
         while lambda != target {
-            let problem = family.problem(lambda);
-            let tangent = lin.sensitivity(&problem, &family.derivative(lambda));
             loop {
                 let next = next_lambda(scale, lambda, target, step);
                 let dl = next - lambda;
@@ -199,18 +257,24 @@ where
                 }
                 let next_problem = family.problem(next);
                 let corrected = solve_linearized(&next_problem, guess, &sopts, Some(&lin))
-                    .and_then(|(new, new_lin)| {
-                        if family.admissible(next, &new) {
-                            Ok((new, new_lin))
-                        } else {
-                            Err(BvpError::Inadmissible)
+                    .and_then(|(new, mut new_lin)| {
+                        if !family.admissible(next, &new) {
+                            return Err(BvpError::Inadmissible);
+                        }
+                        let t1 = new_lin.sensitivity(&next_problem, &family.derivative(next));
+                        match path_defect(&sol, &tangent, &new, &t1, dl) {
+                            Some(defect) if defect > MAX_PATH_DEFECT => {
+                                Err(BvpError::PathDefect { defect })
+                            }
+                            _ => Ok((new, new_lin, t1)),
                         }
                     });
                 match corrected {
-                    Ok((new, new_lin)) => {
+                    Ok((new, new_lin, t1)) => {
                         let iters = new.newton_iterations;
                         lin = new_lin;
                         sol = new;
+                        tangent = t1;
                         lambda = next;
                         if iters <= 3 {
                             step = (step * 2.0).min(opts.max_step);
@@ -251,6 +315,52 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn state(x: Vec<f64>, y: impl Fn(f64) -> f64, p: f64) -> Solution {
+        let y = x.iter().map(|&s| y(s)).collect();
+        Solution::guess(x, y, vec![p], 1).unwrap()
+    }
+
+    fn tangent(x: &[f64], dy: impl Fn(f64) -> f64, dp: f64) -> Sensitivity {
+        Sensitivity {
+            dy: x.iter().map(|&s| dy(s)).collect(),
+            dp: vec![dp],
+        }
+    }
+
+    #[test]
+    fn path_defect_separates_a_smooth_step_from_a_jump() {
+        // Z(λ) = λ² (1 + s) along a smooth path: the trapezoid rule on the tangents is exact
+        // for a quadratic, on the same mesh and on a refined one.
+        let coarse = vec![0.0, 0.5, 1.0];
+        let fine = vec![0.0, 0.25, 0.5, 0.75, 1.0];
+        let (l0, l1) = (0.3, 0.8);
+        let old = state(coarse.clone(), |s| l0 * l0 * (1.0 + s), l0 * l0);
+        let t0 = tangent(&coarse, |s| 2.0 * l0 * (1.0 + s), 2.0 * l0);
+        for x in [coarse.clone(), fine.clone()] {
+            let new = state(x.clone(), |s| l1 * l1 * (1.0 + s), l1 * l1);
+            let t1 = tangent(&x, |s| 2.0 * l1 * (1.0 + s), 2.0 * l1);
+            let d = path_defect(&old, &t0, &new, &t1, l1 - l0).unwrap();
+            assert!(d < 1e-14, "{d}");
+        }
+        // A jump to a state the tangents do not lead to.
+        let new = state(coarse.clone(), |s| -1.0 - s, -1.0);
+        let t1 = tangent(&coarse, |s| 2.0 * l1 * (1.0 + s), 2.0 * l1);
+        let d = path_defect(&old, &t0, &new, &t1, l1 - l0).unwrap();
+        assert!(d > 1.0, "{d}");
+        // A mesh without the old nodes cannot be compared.
+        let other = vec![0.0, 0.3, 1.0];
+        let new = state(other.clone(), |s| s, 0.0);
+        assert_eq!(
+            path_defect(&old, &t0, &new, &tangent(&other, |_| 0.0, 0.0), 0.5),
+            None
+        );
+        // Changes below the floor are not judged.
+        let new = state(coarse.clone(), |s| l0 * l0 * (1.0 + s) + 1e-6, l0 * l0);
+        let t1 = tangent(&coarse, |_| 0.0, 0.0);
+        let d = path_defect(&old, &t0, &new, &t1, 0.0).unwrap();
+        assert!(d <= 1e-6 / PATH_DEFECT_FLOOR * 1.01, "{d}");
+    }
 
     #[test]
     fn log_steps_land_on_targets() {

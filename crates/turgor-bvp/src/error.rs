@@ -32,6 +32,13 @@ pub enum BvpError {
     /// ([`crate::continuation::Family::admissible`]).
     #[error("Newton converged to an inadmissible state (another solution branch)")]
     Inadmissible,
+    /// A continuation step's change disagrees with the tangents at its ends
+    /// ([`crate::continuation::MAX_PATH_DEFECT`]).
+    #[error(
+        "the step left the solution branch (path defect {defect:.2}: the branch folds or the \
+         corrector jumped to another one)"
+    )]
+    PathDefect { defect: f64 },
     /// The problem or the initial guess is malformed.
     #[error("invalid input: {0}")]
     Invalid(String),

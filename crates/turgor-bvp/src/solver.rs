@@ -162,7 +162,7 @@ impl Solution {
 }
 
 /// Weights of the Newton norm: `1 / (1 + max |component|)` per state and parameter.
-fn weights(sol: &Solution, k: usize) -> Vec<f64> {
+pub(crate) fn weights(sol: &Solution, k: usize) -> Vec<f64> {
     let n = sol.n;
     let m = n + k;
     let mut w = vec![0.0f64; m];
@@ -1054,6 +1054,104 @@ mod tests {
         let x = uniform(0.0, 1.0, 11);
         let guess = Solution::guess(x, vec![0.0; 22], vec![], 2).unwrap();
         solve(&Bratu { lambda: 0.0 }, guess, &SolverOptions::default()).unwrap()
+    }
+
+    /// A fold in its simplest form: a constant state `y = p` with `p³ − 3p = λ`. From
+    /// `p = −√3` at `λ = 0` the branch rises to a fold at `(p, λ) = (−1, 2)`; beyond, the only
+    /// root is on the far branch `p > 2`.
+    struct Cubic {
+        lambda: f64,
+    }
+    impl BvpProblem for Cubic {
+        fn n_states(&self) -> usize {
+            1
+        }
+        fn n_params(&self) -> usize {
+            1
+        }
+        fn n_left(&self) -> usize {
+            1
+        }
+        fn rhs(&self, _s: f64, _y: &[f64], _p: &[f64], _f: &mut [f64]) {}
+        fn rhs_jacobian(&self, _s: f64, _y: &[f64], _p: &[f64], _j: &mut [f64], _jp: &mut [f64]) {}
+        fn bc_left(&self, ya: &[f64], p: &[f64], g: &mut [f64]) {
+            g[0] = ya[0] - p[0];
+        }
+        fn bc_left_jacobian(&self, _ya: &[f64], _p: &[f64], gy: &mut [f64], gp: &mut [f64]) {
+            gy[0] = 1.0;
+            gp[0] = -1.0;
+        }
+        fn bc_right(&self, _yb: &[f64], p: &[f64], g: &mut [f64]) {
+            g[0] = p[0].powi(3) - 3.0 * p[0] - self.lambda;
+        }
+        fn bc_right_jacobian(&self, _yb: &[f64], p: &[f64], _gy: &mut [f64], gp: &mut [f64]) {
+            gp[0] = 3.0 * p[0] * p[0] - 3.0;
+        }
+    }
+    struct CubicDlambda;
+    impl DataDerivative for CubicDlambda {
+        fn rhs_dq(&self, _s: f64, _y: &[f64], _p: &[f64], _out: &mut [f64]) {}
+        fn bc_left_dq(&self, _ya: &[f64], _p: &[f64], _out: &mut [f64]) {}
+        fn bc_right_dq(&self, _yb: &[f64], _p: &[f64], out: &mut [f64]) {
+            out[0] = -1.0;
+        }
+    }
+    struct CubicFamily;
+    impl crate::continuation::Family for CubicFamily {
+        type Problem = Cubic;
+        type Derivative = CubicDlambda;
+        fn problem(&self, lambda: f64) -> Cubic {
+            Cubic { lambda }
+        }
+        fn derivative(&self, _lambda: f64) -> CubicDlambda {
+            CubicDlambda
+        }
+    }
+
+    #[test]
+    fn continuation_stops_at_a_fold_instead_of_jumping_branches() {
+        use crate::continuation::{continuation, ContinuationError, ContinuationOptions};
+        let p0 = -(3.0f64).sqrt();
+        let start = Solution::guess(uniform(0.0, 1.0, 3), vec![p0; 3], vec![p0], 1).unwrap();
+        let start = solve(&Cubic { lambda: 0.0 }, start, &SolverOptions::default()).unwrap();
+        // Below the fold: one step, on the branch (p³ − 3p = 1.5 has the root −1.3473 there).
+        let opts = ContinuationOptions {
+            initial_step: 1.5,
+            max_step: 1.5,
+            ..Default::default()
+        };
+        let end = continuation(
+            &CubicFamily,
+            start.clone(),
+            0.0,
+            &[1.5],
+            &opts,
+            |_, _, _, _, _| Ok::<(), ()>(()),
+        )
+        .unwrap();
+        assert!((end.p[0].powi(3) - 3.0 * end.p[0] - 1.5).abs() < 1e-9);
+        assert!((-1.5..-1.0).contains(&end.p[0]), "{}", end.p[0]);
+        // Past the fold (λ = 3): the continuation stops at the fold λ = 2, not on the far
+        // branch (p = 2.1038), and says so.
+        let opts = ContinuationOptions {
+            initial_step: 3.0,
+            max_step: 3.0,
+            ..Default::default()
+        };
+        let err = continuation(&CubicFamily, start, 0.0, &[3.0], &opts, |_, _, _, _, _| {
+            Ok::<(), ()>(())
+        })
+        .unwrap_err();
+        match err {
+            ContinuationError::Failed(f) => {
+                // Near a fold p − p_f ∝ √(λ_f − λ): the steps that still converge end ~2e-3
+                // short of it.
+                assert!((f.reached - 2.0).abs() < 5e-3, "stopped at {}", f.reached);
+                assert_eq!(f.target, 3.0);
+                assert!((f.params[0] + 1.0).abs() < 0.05, "p = {}", f.params[0]);
+            }
+            other => panic!("{other}"),
+        }
     }
 
     #[test]

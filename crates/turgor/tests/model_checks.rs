@@ -7,7 +7,7 @@ use turgor::asymptotics::{
 };
 use turgor::model::{PHI, T, W};
 use turgor::{
-    solve, sweep_pressures, Cell, Equilibrium, LateralWall, Load, SolveOptions, SurfaceWall,
+    solve, sweep_pressures, Cell, Equilibrium, Error, LateralWall, Load, SolveOptions, SurfaceWall,
 };
 
 fn sym(aspect: f64, bending: f64, theta: f64, p: f64, mu_hat: f64) -> Equilibrium {
@@ -547,4 +547,42 @@ fn small_pressure_curvature_asymptote_is_the_tangent() {
             resp.dkappa_dp
         );
     }
+}
+
+/// A moment beyond the largest one the branch carries (a fold, snap-through): the solver stops
+/// at the fold, at the same moment for default and tight settings. Found by a census with
+/// moments: the continuation used to step from μ = 0 past the fold (μ/(Ȳ L̄) = 0.04744) onto
+/// another branch and report a state there, a different one at different tolerances (areas
+/// 7 % apart, each with an error estimate below 1e-9). The fold's location was measured
+/// independently by continuation in steps of 0.3 % of the target: 4.74403e-2–4.74405e-2.
+#[test]
+fn a_moment_past_the_fold_stops_at_the_fold() {
+    let cell = Cell::symmetric(1.0693317274717737, 2.08175502375148e-4, 0.933570356204984).unwrap();
+    let aspect = cell.lateral.length;
+    let load = |mu_hat: f64| Load {
+        pressure: 1.0249707413042273e-3,
+        moment: mu_hat * aspect,
+    };
+    let tight = SolveOptions {
+        tol: 1e-8,
+        ..SolveOptions::default()
+    };
+    for opts in [SolveOptions::default(), tight] {
+        match solve(&cell, &load(0.06537160364796732), &opts) {
+            Err(Error::Convergence(e)) => {
+                assert!(e.what.starts_with("moment"), "{e}");
+                assert!((e.reached - 4.7440e-2).abs() < 2e-6, "{e}");
+                assert!(e.suggestion.contains("fold"), "{e}");
+            }
+            other => panic!("expected the fold, got {other:?}"),
+        }
+    }
+    // Just below the fold the branch is there, strongly sheared.
+    let eq = solve(&cell, &load(0.0443 / aspect), &SolveOptions::default()).unwrap();
+    assert!(
+        eq.phi > 0.3 && eq.w_hat > 0.0,
+        "φ {} ŵ {}",
+        eq.phi,
+        eq.w_hat
+    );
 }
