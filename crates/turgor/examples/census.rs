@@ -1,8 +1,16 @@
-//! Success-rate census over the parameter box of the issue (run with
-//! `cargo run --release -p turgor --example census [samples]`): symmetric and asymmetric cells
-//! at random (𝒜, ℬ, Θ, 𝒫) and ratios; prints failures and the success rate.
+//! Success-rate census over random cells (run with
+//! `cargo run --release -p turgor --example census [samples] [--broad] [--only K]`).
+//!
+//! * Default: the parameter box of the core issue — symmetric and asymmetric cells at random
+//!   `(𝒜, ℬ, Θ, 𝒫)` and wall ratios, no moment; prints failures and the success rate.
+//! * `--broad`: a wider box (𝒜 ∈ [0.05, 5], ℬ ∈ [1e-7, 3e-2], 𝒫 up to 2, stronger wall
+//!   asymmetry) with moments |μ̂| ≤ 0.1 on half the cells. Every equilibrium is checked against
+//!   an independent solve at tolerances 100× tighter (the distance must stay below the claimed
+//!   error estimate) and for being a real cell (w > 0, |φ| < π/2); failures are counted by
+//!   kind: a moment branch that folds, unbounded inflation, other. Folds and inflation are
+//!   properties of the model (no equilibrium on the branch beyond them), not solver failures.
 use std::f64::consts::FRAC_PI_2;
-use turgor::{solve, Cell, Load, SolveOptions};
+use turgor::{solve, Cell, Equilibrium, Error, Load, SolveOptions};
 
 struct Rng(u64);
 impl Rng {
@@ -17,49 +25,167 @@ impl Rng {
     }
 }
 
-fn main() {
-    let samples: usize = std::env::args()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(200);
-    let mut rng = Rng(0x2545_f491_4f6c_dd1d);
-    let opts = SolveOptions::default();
-    let (mut ok, mut total, mut worst_err, mut worst_defect) = (0, 0, 0.0f64, 0.0f64);
-    let start = std::time::Instant::now();
-    for k in 0..samples {
-        let aspect = rng.range(0.1, 2.0);
-        let bending = 10f64.powf(rng.range(-7.0, -2.0));
-        let theta = rng.range(0.0, FRAC_PI_2);
-        let p = if rng.next() < 0.1 {
-            0.0
+/// The parameter box: the issue's, or the broad one.
+struct Box {
+    broad: bool,
+}
+
+impl Box {
+    /// A random cell and its load (Y = L = 1 for the top wall), and the load's μ̂.
+    fn sample(&self, rng: &mut Rng, k: usize) -> (Cell, Load, f64) {
+        let (aspect, bending, theta, p) = if self.broad {
+            let aspect = 10f64.powf(rng.range(-1.3, 0.7));
+            let bending = 10f64.powf(rng.range(-7.0, -1.5));
+            let theta = rng.range(0.0, FRAC_PI_2);
+            (aspect, bending, theta, 10f64.powf(rng.range(-6.0, 0.3)))
         } else {
-            10f64.powf(rng.range(-6.0, 0.0))
+            let aspect = rng.range(0.1, 2.0);
+            let bending = 10f64.powf(rng.range(-7.0, -2.0));
+            let theta = rng.range(0.0, FRAC_PI_2);
+            let p = if rng.next() < 0.1 {
+                0.0
+            } else {
+                10f64.powf(rng.range(-6.0, 0.0))
+            };
+            (aspect, bending, theta, p)
         };
-        let mut cell = Cell::symmetric(aspect, bending, theta).unwrap();
-        if k % 2 == 1 {
-            cell.bottom.youngs_modulus *= rng.range(0.5, 2.0);
+        let mut cell = Cell::symmetric(aspect, bending, theta).expect("a valid cell");
+        let asymmetric = if self.broad { k % 3 != 0 } else { k % 2 == 1 };
+        if asymmetric {
+            let spread = if self.broad { 3.0 } else { 2.0 };
+            cell.bottom.youngs_modulus *= rng.range(1.0 / spread, spread);
             cell.bottom.thickness *= rng.range(0.7, 1.4);
             cell.bottom.length *= rng.range(0.8, 1.25);
             cell.bottom.clamp_angle = rng.range(0.0, FRAC_PI_2);
         }
-        let p_dim = cell.pressure_from_hat(p);
+        let mu_hat = if self.broad && k % 2 == 0 {
+            rng.range(-0.1, 0.1)
+        } else {
+            0.0
+        };
+        let load = Load {
+            pressure: cell.pressure_from_hat(p),
+            moment: mu_hat * cell.mean_stretching_modulus() * cell.lateral.length,
+        };
+        (cell, load, mu_hat)
+    }
+}
+
+/// Largest difference between two equilibria in the measures of the error estimate.
+fn distance(a: &Equilibrium, b: &Equilibrium) -> f64 {
+    let rel = |x: f64, y: f64| (x / y - 1.0).abs();
+    let opt = |x: Option<f64>, y: Option<f64>| x.zip(y).map_or(0.0, |(x, y)| rel(x, y));
+    [
+        rel(a.w_hat, b.w_hat),
+        rel(a.t_hat, b.t_hat),
+        rel(a.area_hat, b.area_hat),
+        (a.phi - b.phi).abs(),
+        (a.kappa_eff_hat - b.kappa_eff_hat).abs(),
+        opt(a.b_eff_hat, b.b_eff_hat),
+        opt(a.k2d_hat, b.k2d_hat),
+        opt(a.y_eff_hat, b.y_eff_hat),
+    ]
+    .into_iter()
+    .fold(0.0, f64::max)
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let broad = args.iter().any(|a| a == "--broad");
+    let flag = |name: &str| {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|i| args.get(i + 1)?.parse::<usize>().ok())
+    };
+    // `--only K`: the K-th cell of the sequence alone, with its failure printed whatever it is.
+    let only = flag("--only");
+    let samples: usize = args.first().and_then(|s| s.parse().ok()).unwrap_or(200);
+    let domain = Box { broad };
+    let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+    let opts = SolveOptions::default();
+    let tight = SolveOptions {
+        tol: 1e-9,
+        error_tol: 1e-11,
+        max_nodes: 200_000,
+        ..SolveOptions::default()
+    };
+    let (mut ok, mut worst_err, mut worst_defect, mut worst_ratio) = (0, 0.0f64, 0.0f64, 0.0f64);
+    let (mut total, mut folds, mut inflated, mut other) = (0, 0, 0, 0);
+    let start = std::time::Instant::now();
+    for k in 0..samples {
+        let (cell, load, mu_hat) = domain.sample(&mut rng, k);
+        if only.is_some_and(|only| only != k) {
+            continue;
+        }
         total += 1;
+        let what = format!(
+            "k={k} 𝒜={:.3} ℬ={:.2e} Θ={:.3} 𝒫={:.3e} μ̂={mu_hat:.3} symmetric={}",
+            cell.lateral.length,
+            cell.top.bending_modulus() / cell.top.stretching_modulus(),
+            cell.top.clamp_angle,
+            cell.pressure_hat(load.pressure),
+            cell.is_symmetric()
+        );
         let t = std::time::Instant::now();
-        match solve(&cell, &Load { pressure: p_dim, moment: 0.0 }, &opts) {
+        match solve(&cell, &load, &opts) {
             Ok(e) => {
                 ok += 1;
                 worst_err = worst_err.max(e.error_estimate);
                 worst_defect = worst_defect.max(e.max_defect());
                 if e.error_estimate > 1e-8 {
-                    println!("large error: k={k} 𝒜={aspect:.3} ℬ={bending:.2e} Θ={theta:.3} 𝒫={p:.3e}: {:.1e}", e.error_estimate);
+                    println!("large error: {what}: {:.1e}", e.error_estimate);
+                }
+                if !(e.w_hat > 0.0 && e.phi.abs() < FRAC_PI_2) {
+                    println!("NOT A CELL: {what}: ŵ {} φ {}", e.w_hat, e.phi);
+                }
+                if broad {
+                    match solve(&cell, &load, &tight) {
+                        Ok(t) => {
+                            let d = distance(&e, &t);
+                            let ratio = d / e.error_estimate.max(1e-13);
+                            worst_ratio = worst_ratio.max(ratio);
+                            if ratio > 1.0 && d > 1e-12 {
+                                println!(
+                                    "ESTIMATE: {what}: distance {d:.2e} to the tight solution, \
+                                     estimate {:.2e}",
+                                    e.error_estimate
+                                );
+                            }
+                        }
+                        Err(err) => println!("TIGHT FAILED: {what}: {err}"),
+                    }
                 }
             }
-            Err(err) => println!("FAIL k={k} 𝒜={aspect:.3} ℬ={bending:.2e} Θ={theta:.3} 𝒫={p:.3e} asym={}: {err} ({:?})", k % 2, t.elapsed()),
+            Err(err) => {
+                let msg = err.to_string();
+                match &err {
+                    Error::Convergence(c) if c.suggestion.contains("fold") => {
+                        folds += 1;
+                        if only.is_some() {
+                            println!("FOLD {what}: {msg}");
+                        }
+                    }
+                    Error::Convergence(c) if c.suggestion.contains("without bound") => {
+                        inflated += 1
+                    }
+                    _ => {
+                        other += 1;
+                        println!("FAIL {what}: {msg} ({:?})", t.elapsed());
+                    }
+                }
+            }
         }
     }
     println!(
-        "{ok}/{total} converged ({:.1} %), worst error estimate {worst_err:.1e}, worst defect {worst_defect:.1e}, {:.1} s",
+        "{ok}/{total} converged ({:.1} %), worst error estimate {worst_err:.1e}, worst defect \
+         {worst_defect:.1e}, {:.1} s",
         100.0 * ok as f64 / total as f64,
         start.elapsed().as_secs_f64()
     );
+    if broad {
+        println!(
+            "not converged: {folds} moment beyond a fold, {inflated} unbounded inflation, {other} \
+             other; worst distance to the tight solution / estimate {worst_ratio:.2}"
+        );
+    }
 }
