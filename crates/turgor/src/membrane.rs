@@ -116,6 +116,12 @@ pub fn membrane_limit(cell: &Cell, pressure: f64) -> Result<MembraneState, Error
         if norm < 1e-14 {
             let lref = cell.mean_length();
             let [w, t, phi, rp, rm, pp, pm] = u;
+            if !crate::model::admissible(&[w, phi, t]) {
+                return Err(fail(format!(
+                    "Newton converged to a root that is not a cell (w = {w:.3e}, t = {t:.3e}, \
+                     φ = {phi:.3e})"
+                )));
+            }
             let kappa = 2.0 * phi.sin() / (w * lref);
             return Ok(MembraneState {
                 w: w * lref,
