@@ -28,9 +28,12 @@ fn to_py_err(py: Python<'_>, e: Error) -> PyErr {
             let err = ConvergenceError::new_err(c.to_string());
             let value = err.value(py);
             // Attributes for programmatic use; setting them cannot fail on a fresh exception.
+            let _ = value.setattr("reached", c.reached);
             let _ = value.setattr("pressure_reached", c.reached);
             let _ = value.setattr("target", c.target);
+            let _ = value.setattr("attempted", c.attempted);
             let _ = value.setattr("what", c.what);
+            let _ = value.setattr("suggestion", c.suggestion);
             err
         }
     }

@@ -115,7 +115,19 @@ def test_non_convergence_raises_convergence_error():
         turgor.solve(cell, 1.0, max_nodes=60)
     assert isinstance(info.value, RuntimeError)
     assert 0.0 <= info.value.pressure_reached < 1.0
+    assert info.value.reached == info.value.pressure_reached
+    assert info.value.target == 1.0
     assert "Try" in str(info.value)
+
+
+def test_unbounded_inflation_is_a_convergence_error():
+    # Hookean walls have no equilibrium beyond 𝒫 ≈ 2.15 (default cell).
+    cell = turgor.Cell.symmetric(0.5, 1e-4, np.pi / 4)
+    with pytest.raises(turgor.ConvergenceError) as info:
+        turgor.solve(cell, 3.0)
+    assert 2.0 < info.value.reached < 2.2
+    assert info.value.target == 3.0
+    assert "inflates without bound" in info.value.suggestion
 
 
 def test_asymptotics():

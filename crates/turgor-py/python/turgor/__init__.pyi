@@ -11,10 +11,18 @@ __version__: str
 class ConvergenceError(RuntimeError):
     """The solver could not follow the equilibrium branch to the requested load."""
 
+    reached: float
+    """The last dimensionless load (𝒫, or the moment μ/(Ȳ L̄)) with a converged solution."""
     pressure_reached: float
-    """The last dimensionless load (𝒫, or the moment) with a converged solution."""
+    """The same as `reached` (the older name)."""
     target: float
+    """The dimensionless load asked for."""
+    attempted: float
+    """The load of the last, failed step."""
     what: str
+    """Which load was being continued."""
+    suggestion: str
+    """What to try (says when the branch folds or the cell inflates without bound)."""
 
 class SurfaceWall:
     """A surface wall: Young's modulus E (Pa), thickness h (m), relaxed length L (m), exterior
