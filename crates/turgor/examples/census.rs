@@ -9,6 +9,8 @@
 //!   error estimate) and for being a real cell (w > 0, |φ| < π/2); failures are counted by
 //!   kind: a moment branch that folds, unbounded inflation, other. Folds and inflation are
 //!   properties of the model (no equilibrium on the branch beyond them), not solver failures.
+//! * `--moduli` (with `--broad`): also compares B_eff and K_2D of every converged cell without
+//!   a moment with central differences of solves (in the moment, and in the pressure).
 use std::f64::consts::FRAC_PI_2;
 use turgor::{solve, Cell, Equilibrium, Error, Load, SolveOptions};
 
@@ -71,6 +73,28 @@ impl Box {
     }
 }
 
+/// Relative discrepancies of `B_eff` and `K_2D` of `e` against central differences of solves:
+/// `B_eff = 1 / (dκ_eff/dμ)` with `Δ(κ_eff L̄) ≈ ±1e-6`, `K_2D = A dp/dA` with
+/// `ΔA/A ≈ ±1e-6` (`Δp = 1e-6 K_2D`, at most `p/2`: nearly flaccid cells respond linearly).
+/// (The differences' truncation error is `O(Δ²)`; with steps of 1e-3 it reached 9e-2 on
+/// strongly nonlinear cells of the broad box, and fell 100× per 10× smaller step.)
+fn moduli_by_differences(
+    cell: &Cell,
+    load: &Load,
+    e: &Equilibrium,
+    opts: &SolveOptions,
+) -> Option<(f64, f64)> {
+    let (b, k2d) = (e.b_eff?, e.k2d?);
+    let dmu = 1e-6 * b / cell.mean_length();
+    let at = |pressure: f64, moment: f64| solve(cell, &Load { pressure, moment }, opts).ok();
+    let (up, down) = (at(load.pressure, dmu)?, at(load.pressure, -dmu)?);
+    let b_fd = 2.0 * dmu / (up.kappa_eff - down.kappa_eff);
+    let dp = (1e-6 * k2d).min(0.5 * load.pressure);
+    let (up, down) = (at(load.pressure + dp, 0.0)?, at(load.pressure - dp, 0.0)?);
+    let k_fd = e.area * 2.0 * dp / (up.area - down.area);
+    Some(((b / b_fd - 1.0).abs(), (k2d / k_fd - 1.0).abs()))
+}
+
 /// Largest difference between two equilibria in the measures of the error estimate.
 fn distance(a: &Equilibrium, b: &Equilibrium) -> f64 {
     let rel = |x: f64, y: f64| (x / y - 1.0).abs();
@@ -92,6 +116,8 @@ fn distance(a: &Equilibrium, b: &Equilibrium) -> f64 {
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let broad = args.iter().any(|a| a == "--broad");
+    let moduli = args.iter().any(|a| a == "--moduli");
+    let (mut worst_b, mut worst_k) = (0.0f64, 0.0f64);
     let flag = |name: &str| {
         args.iter()
             .position(|a| a == name)
@@ -137,6 +163,20 @@ fn main() {
                 }
                 if !(e.w_hat > 0.0 && e.phi.abs() < FRAC_PI_2) {
                     println!("NOT A CELL: {what}: ŵ {} φ {}", e.w_hat, e.phi);
+                }
+                if moduli && load.moment == 0.0 && load.pressure > 0.0 {
+                    match moduli_by_differences(&cell, &load, &e, &opts) {
+                        Some((db, dk)) => {
+                            worst_b = worst_b.max(db);
+                            worst_k = worst_k.max(dk);
+                            if db.max(dk) > 1e-5 {
+                                println!(
+                                    "MODULI {what}: B_eff {db:.1e}, K_2D {dk:.1e} from differences"
+                                );
+                            }
+                        }
+                        None => println!("MODULI {what}: a neighbouring solve failed"),
+                    }
                 }
                 if broad {
                     match solve(&cell, &load, &tight) {
@@ -187,5 +227,8 @@ fn main() {
             "not converged: {folds} moment beyond a fold, {inflated} unbounded inflation, {other} \
              other; worst distance to the tight solution / estimate {worst_ratio:.2}"
         );
+    }
+    if moduli {
+        println!("moduli against central differences: B_eff {worst_b:.1e}, K_2D {worst_k:.1e}");
     }
 }
