@@ -796,6 +796,25 @@ fn moment_options(opts: &SolveOptions, target: f64) -> ContinuationOptions {
     }
 }
 
+/// A moment continuation's error with the moments also in the user's units: `μ̂ = μ/(Ȳ L_L)`
+/// (the CLI's `--moment`) and `μ` (N).
+fn with_user_moment(e: Error, cell: &Cell) -> Error {
+    match e {
+        Error::Convergence(mut c) if c.what.starts_with("moment") => {
+            let to_hat = cell.mean_length() / cell.lateral.length;
+            let to_si = cell.mean_stretching_modulus() * cell.mean_length();
+            c.suggestion.push_str(&format!(
+                " (reached μ̂ = μ/(Ȳ L_L) = {:.4e}, μ = {:.4e} N; asked μ̂ = {:.4e})",
+                c.reached * to_hat,
+                c.reached * to_si,
+                c.target * to_hat
+            ));
+            Error::Convergence(c)
+        }
+        other => other,
+    }
+}
+
 /// Continue from `(model at μ = 0, sol)` in moment to `moment` (dimensionless), if non-zero.
 fn apply_moment(
     model: &CellModel,
@@ -882,7 +901,8 @@ fn sweep(
     let mut row = |model: &CellModel, sol: &Solution, lin: Option<&mut Linearization>, half| {
         let eq = if moment_hat != 0.0 {
             let full = if half { mirror(sol) } else { sol.clone() };
-            let (m, s) = apply_moment(model, &full, moment_hat, opts)?;
+            let (m, s) = apply_moment(model, &full, moment_hat, opts)
+                .map_err(|e| with_user_moment(e, cell))?;
             evaluate(cell, &m, &WholeCell(m), &s, None, opts)?
         } else if half {
             let disc = MirroredCell(HalfCellModel::new(*model));

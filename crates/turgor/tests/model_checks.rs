@@ -573,6 +573,12 @@ fn a_moment_past_the_fold_stops_at_the_fold() {
                 assert!(e.what.starts_with("moment"), "{e}");
                 assert!((e.reached - 4.7440e-2).abs() < 2e-6, "{e}");
                 assert!(e.suggestion.contains("fold"), "{e}");
+                // The moments also in the user's units (μ̂ = μ/(Ȳ L_L) = μ/(Ȳ L̄) / 𝒜 here).
+                assert!(
+                    e.suggestion.contains("reached μ̂ = μ/(Ȳ L_L) = 4.436"),
+                    "{e}"
+                );
+                assert!(e.suggestion.contains("asked μ̂ = 6.5372e-2"), "{e}");
             }
             other => panic!("expected the fold, got {other:?}"),
         }
