@@ -46,6 +46,7 @@ pub fn one_step(model: &CellModel, sol: &Solution, tol: f64) -> Solution {
         max_step: 1.0,
         min_step: 1e-4,
         max_newton_per_step: 12,
+        max_path_defect: turgor_bvp::continuation::MAX_PATH_DEFECT,
         solver: turgor_bvp::SolverOptions { tol, ..Default::default() },
     };
     continuation(&PressureFamily(*model), sol.clone(), model.pressure, &[0.1], &opts, |_, _, _, _, _| Ok::<(), ()>(()))

@@ -15,7 +15,8 @@
 //! * the family's admissible set ([`Family::admissible`], e.g. no inside-out cells);
 //! * the path defect of the step: the change `ΔZ` must agree with the trapezoid rule on the
 //!   tangents at its two ends, `‖ΔZ − Δλ (Z'₀ + Z'₁)/2‖ ≤ 0.5 ‖ΔZ‖` (weighted max-norms
-//!   at the old nodes, [`MAX_PATH_DEFECT`]). Along one smooth branch the defect is
+//!   at the old nodes; the bound is [`ContinuationOptions::max_path_defect`], by default
+//!   [`MAX_PATH_DEFECT`]). Along one smooth branch the defect is
 //!   `O(Δλ²)` and shrinks with the step; a jump to another branch leaves it `O(1)`. The
 //!   tangent at the new end is the next step's predictor, so the check costs nothing extra.
 
@@ -45,7 +46,7 @@ pub trait Family {
     }
 }
 
-/// Largest accepted path defect of a step (module documentation). Steps of the pressure
+/// The default largest path defect of a step (module documentation). Steps of the pressure
 /// continuations in turgor's census (1000 cells, 7581 steps) reach 0.27; the first moment step
 /// that jumped past a fold to another branch had 1.9.
 pub const MAX_PATH_DEFECT: f64 = 0.5;
@@ -115,6 +116,9 @@ pub struct ContinuationOptions {
     pub min_step: f64,
     /// A step whose Newton iterations exceed this is retried with a smaller step.
     pub max_newton_per_step: usize,
+    /// Largest accepted path defect of a step (module documentation; [`MAX_PATH_DEFECT`] by
+    /// default, `f64::INFINITY` turns the check off).
+    pub max_path_defect: f64,
     /// Options of each corrector solve.
     pub solver: SolverOptions,
 }
@@ -127,6 +131,7 @@ impl Default for ContinuationOptions {
             max_step: 1.0,
             min_step: 1e-6,
             max_newton_per_step: 12,
+            max_path_defect: MAX_PATH_DEFECT,
             solver: SolverOptions::default(),
         }
     }
@@ -263,7 +268,7 @@ where
                         }
                         let t1 = new_lin.sensitivity(&next_problem, &family.derivative(next));
                         match path_defect(&sol, &tangent, &new, &t1, dl) {
-                            Some(defect) if defect > MAX_PATH_DEFECT => {
+                            Some(defect) if defect > opts.max_path_defect => {
                                 Err(BvpError::PathDefect { defect })
                             }
                             _ => Ok((new, new_lin, t1)),

@@ -10,6 +10,7 @@ use crate::symmetric::{
     MomentResponse,
 };
 use crate::walls::{Cell, Load};
+use turgor_bvp::continuation::MAX_PATH_DEFECT;
 use turgor_bvp::{
     continuation, solve_fixed_mesh, solve_fixed_mesh_linearized, BvpProblem, ContinuationError,
     ContinuationOptions, Family, Linearization, Sensitivity, Solution, SolverOptions,
@@ -780,6 +781,7 @@ fn pressure_options(opts: &SolveOptions) -> ContinuationOptions {
         max_step: 1.0,
         min_step: 1e-4,
         max_newton_per_step: 12,
+        max_path_defect: MAX_PATH_DEFECT,
         solver: opts.solver(),
     }
 }
@@ -792,6 +794,7 @@ fn moment_options(opts: &SolveOptions, target: f64) -> ContinuationOptions {
         max_step: m,
         min_step: m * 1e-5,
         max_newton_per_step: 12,
+        max_path_defect: MAX_PATH_DEFECT,
         solver: opts.solver(),
     }
 }
