@@ -82,9 +82,9 @@ fn path_defect(
         if new.x.get(j) != Some(&x) {
             return None;
         }
-        for c in 0..n {
+        for (c, &wc) in w[..n].iter().enumerate() {
             let (a, b) = (i * n + c, j * n + c);
-            add(w[c], new.y[b] - old.y[a], t0.dy[a], t1.dy[b]);
+            add(wc, new.y[b] - old.y[a], t0.dy[a], t1.dy[b]);
         }
     }
     for (c, (&p1, &p0)) in new.p.iter().zip(&old.p).enumerate() {

@@ -52,7 +52,11 @@ impl Box {
             (aspect, bending, theta, p)
         };
         let mut cell = Cell::symmetric(aspect, bending, theta).expect("a valid cell");
-        let asymmetric = if self.broad { k % 3 != 0 } else { k % 2 == 1 };
+        let asymmetric = if self.broad {
+            !k.is_multiple_of(3)
+        } else {
+            !k.is_multiple_of(2)
+        };
         if asymmetric {
             let spread = if self.broad { 3.0 } else { 2.0 };
             cell.bottom.youngs_modulus *= rng.range(1.0 / spread, spread);
@@ -60,7 +64,7 @@ impl Box {
             cell.bottom.length *= rng.range(0.8, 1.25);
             cell.bottom.clamp_angle = rng.range(0.0, FRAC_PI_2);
         }
-        let mu_hat = if self.broad && k % 2 == 0 {
+        let mu_hat = if self.broad && k.is_multiple_of(2) {
             rng.range(-0.1, 0.1)
         } else {
             0.0
