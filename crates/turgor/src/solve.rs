@@ -705,9 +705,16 @@ fn evaluate<D: Discretization>(
 /// Width `w/L̄` beyond which a failed pressure continuation is reported as unbounded inflation.
 const INFLATED_WIDTH: f64 = 5.0;
 
-/// What to try after the continuation in `datum` stopped at `reached`, where the last converged
-/// width was `w` (dimensionless).
-fn suggestion(datum: Datum, reached: f64, w: f64) -> String {
+/// What to try after the continuation in `datum` stopped at `reached` because of `cause`,
+/// where the last converged width was `w` (dimensionless).
+fn suggestion(datum: Datum, reached: f64, w: f64, cause: &turgor_bvp::BvpError) -> String {
+    use turgor_bvp::BvpError::{RefinementsExhausted, TooManyNodes};
+    if datum == Datum::Moment && matches!(cause, TooManyNodes { .. } | RefinementsExhausted { .. })
+    {
+        return "a larger node budget (--max-nodes) or a looser tolerance (--tol); or a smaller \
+                moment"
+            .into();
+    }
     match datum {
         Datum::Pressure if w > INFLATED_WIDTH => format!(
             "a smaller target pressure: the cell inflates without bound (its width is {w:.3e} L̄ at \
@@ -742,7 +749,12 @@ fn convergence_error<E>(e: ContinuationError<E>, datum: Datum) -> Result<Error, 
             residual: f.residual,
             cause: f.cause.to_string(),
             // `w` has the same index in the whole- and the half-cell models' parameters.
-            suggestion: suggestion(datum, f.reached, f.params.get(W).copied().unwrap_or(0.0)),
+            suggestion: suggestion(
+                datum,
+                f.reached,
+                f.params.get(W).copied().unwrap_or(0.0),
+                &f.cause,
+            ),
         })),
     }
 }
