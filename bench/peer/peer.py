@@ -7,6 +7,8 @@ seeds the next), and B̂_eff by a central finite difference in the moment. Units
 
     python bench/peer/peer.py solve  THETA P      → JSON of one state (from the flaccid state)
     python bench/peer/peer.py sweep               → the Fig. 3 sweep (5 Θ × 61 𝒫), timed
+    python bench/peer/peer.py moment THETA P MU   → JSON of one state under the moment μ̂ = MU
+                                                    (continuation in 𝒫, then in μ̂, 20 steps)
 """
 
 import json
@@ -143,6 +145,16 @@ def main():
         t0 = time.perf_counter()
         rows = {str(th): continue_to(Cell(0.5, 1e-4, th), pressures) for th in thetas}
         print(json.dumps({"seconds": time.perf_counter() - t0, "rows": rows}))
+    elif sys.argv[1] == "moment":
+        theta, p, mu_hat = (float(v) for v in sys.argv[2:5])
+        cell = Cell(0.5, 1e-4, theta)
+        guess = cell.flaccid()
+        for q in np.logspace(-6, math.log10(p), 40):
+            guess = (lambda s: (s.x, s.y, s.p))(cell.solve(q, 0.0, guess))
+        for m in np.linspace(0.0, mu_hat * cell.a, 21)[1:]:
+            sol = cell.solve(p, m, guess)
+            guess = (sol.x, sol.y, sol.p)
+        print(json.dumps(cell.outputs(p, sol)))
     elif sys.argv[1] == "step":
         cell = Cell(0.5, 1e-4, math.pi / 4)
         p0, p1 = 10 ** -1.1, 0.1
