@@ -121,7 +121,7 @@ impl AbdMatrix {
     ///
     /// The shapes `(m, na)` of turgor's problems — (6, 3) the half cell, (5, 3) the moment
     /// response, (11, 6) the whole cell — and (2, 1) (a scalar second-order equation) use a
-    /// kernel compiled for that shape ([`Self::factor_fixed`]); it performs the same
+    /// kernel compiled for that shape (`factor_fixed`); it performs the same
     /// operations in the same order as the general one, so the factors are bitwise the same
     /// (tested).
     pub fn factor(&self) -> Result<AbdLu, BvpError> {

@@ -3,7 +3,7 @@
 //! A [`Family`] is a BVP depending on one datum `λ` (a pressure, a moment…). Starting from a
 //! converged solution at `λ₀`, [`continuation`] walks to each target in turn: it predicts with
 //! the exact tangent `dZ/dλ` (one solve with the factored Newton matrix), corrects with
-//! [`solve`] (Newton plus mesh refinement), and adapts the step to the Newton effort. Steps are
+//! [`crate::solver::solve`] (Newton plus mesh refinement), and adapts the step to the Newton effort. Steps are
 //! taken in `λ` or in `ln λ` ([`StepScale`]).
 //!
 //! Natural-parameter continuation can leave its branch: after a step too long for the
