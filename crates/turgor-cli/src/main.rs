@@ -18,7 +18,7 @@ use std::process::ExitCode;
 use thiserror::Error;
 use turgor::config::{load_config, SweepRange};
 use turgor::units::parse_angle;
-use turgor::{solve, sweep_pressures, Cell, InputError, Load, SolveOptions};
+use turgor::{solve, sweep_pressure_rows, Cell, InputError, Load, SolveOptions};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -376,11 +376,24 @@ fn run_sweep(args: SweepArgs) -> Result<(), CliError> {
         .map(|(theta, cell)| {
             let mut rows = Vec::with_capacity(pressures.len());
             let mut next = 0usize;
-            let result = sweep_pressures(cell, &pressures, moment, &opts, |eq| {
+            // A state whose moment lies beyond its branch's fold is a row without an
+            // equilibrium; the path goes on to the next pressure.
+            let mut row_error = None;
+            let result = sweep_pressure_rows(cell, &pressures, moment, &opts, |row| {
                 if stop.load(std::sync::atomic::Ordering::SeqCst) {
                     return Err(turgor::Error::Stopped("interrupted (Ctrl-C)".into()));
                 }
-                rows.push(SweepRow::done(eq));
+                match row {
+                    Ok(eq) => rows.push(SweepRow::done(eq)),
+                    Err(e) => {
+                        rows.push(SweepRow::Stopped {
+                            theta: *theta,
+                            pressure: cell.pressure_hat(pressures[next]),
+                            message: format!("no equilibrium: {e}"),
+                        });
+                        row_error.get_or_insert(e);
+                    }
+                }
                 next += 1;
                 pb.inc(1);
                 Ok(())
@@ -397,7 +410,7 @@ fn run_sweep(args: SweepArgs) -> Result<(), CliError> {
                     message: format!("stopped: {e}"),
                 });
             }
-            (rows, err)
+            (rows, err.or(row_error))
         })
         .collect();
     pb.finish_and_clear();
@@ -442,7 +455,7 @@ fn run_sweep(args: SweepArgs) -> Result<(), CliError> {
                 .filter(|r| matches!(r, SweepRow::Done(..)))
                 .count();
             eprintln!(
-                "{done} of {} states were solved and written; the stopped paths are marked in the status column",
+                "{done} of {} states were solved and written; the others are marked in the status column",
                 jobs.len() * pressures.len()
             );
             Err(e.into())

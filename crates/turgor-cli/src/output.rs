@@ -69,11 +69,13 @@ pub fn fields(eq: &Equilibrium, mode: Mode) -> Vec<(&'static str, Option<f64>)> 
     out
 }
 
-/// One row of a sweep: a converged state, or the point where a Θ path stopped.
+/// One row of a sweep: a converged state, or a state without one (where a Θ path stopped, or,
+/// with a moment, a pressure at which the moment lies beyond the branch's fold).
 pub enum SweepRow {
     /// A converged state and its validity warnings (computed once, in the worker thread).
     Done(Box<Equilibrium>, Vec<Warning>),
-    /// The path of clamping angle `theta` stopped before dimensionless pressure `pressure`.
+    /// No equilibrium for clamping angle `theta` at dimensionless pressure `pressure` (the
+    /// message says why, and whether the path stopped there).
     Stopped {
         theta: f64,
         pressure: f64,

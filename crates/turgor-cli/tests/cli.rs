@@ -340,6 +340,54 @@ fn bad_config_files_exit_2() {
     assert_eq!(out.status.code(), Some(2));
 }
 
+/// With a moment, the low pressures where it lies beyond the fold of the loaded branch (the
+/// nearly flaccid cell's thin walls buckle: at Θ = π/2 it carries μ̂ ≈ 0.0038 at 𝒫 = 1e-6, the
+/// scipy peer agreeing to 1e-5) are rows without an equilibrium; the path goes on, and the
+/// stiffer states at higher pressure are solved.
+#[test]
+fn a_moment_sweep_goes_on_past_states_beyond_the_fold() {
+    let out = turgor(&[
+        "sweep",
+        "--moment",
+        "0.01",
+        "--theta",
+        "pi/2",
+        "--points",
+        "4",
+        "--pressure-max",
+        "0.1",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let rows: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
+    let status: Vec<&str> = rows.iter().map(|r| r["status"].as_str().unwrap()).collect();
+    assert_eq!(status.len(), 4, "{status:?}");
+    assert!(status[..3]
+        .iter()
+        .all(|s| s.starts_with("no equilibrium") && s.contains("fold")));
+    assert_eq!(status[3], "ok");
+    // The solved row is the state `solve` finds on its own.
+    let alone = json(&turgor(&[
+        "solve",
+        "--theta",
+        "pi/2",
+        "--pressure",
+        "0.1",
+        "--moment",
+        "0.01",
+        "--format",
+        "json",
+    ]));
+    let phi = rows[3]["phi"].as_f64().unwrap();
+    assert!(
+        (phi - alone["phi"].as_f64().unwrap()).abs() < 1e-9 && phi > 0.05,
+        "{}",
+        rows[3]
+    );
+    assert!(stderr(&out).contains("1 of 4 states"), "{}", stderr(&out));
+}
+
 #[test]
 fn non_convergence_exits_1_and_keeps_the_rows_done() {
     let dir = tempfile::tempdir().unwrap();

@@ -429,24 +429,51 @@ fn sweep<'py>(
     error_tol: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let opts = options(tol, max_nodes, error_tol)?;
+    // Each row: its record, or (with a moment beyond the branch's fold there) its error.
     let rows = py.detach(|| {
         let mut rows = Vec::with_capacity(pressures.len());
-        turgor::sweep_pressures(&cell.0, &pressures, moment, &opts, |eq| {
-            rows.push(eq.record());
+        turgor::sweep_pressure_rows(&cell.0, &pressures, moment, &opts, |row| {
+            rows.push(row.map(|eq| eq.record()));
             Ok(())
         })
         .map(|_| rows)
     });
     let rows = rows.map_err(|e| to_py_err(py, e))?;
+    let Some(first) = rows.iter().find_map(|r| r.as_ref().ok()) else {
+        // No state solved at all: the first failure is the answer.
+        return match rows.into_iter().find_map(Result::err) {
+            Some(e) => Err(to_py_err(py, e)),
+            None => Ok(PyDict::new(py)),
+        };
+    };
+    let keys: Vec<&'static str> = first.iter().map(|(k, _)| *k).collect();
     let d = PyDict::new(py);
-    if let Some(first) = rows.first() {
-        for (j, (key, _)) in first.iter().enumerate() {
-            let col: Option<Vec<f64>> = rows.iter().map(|r| r[j].1).collect();
-            if let Some(col) = col {
-                d.set_item(*key, col.into_pyarray(py))?;
-            }
+    for (j, key) in keys.iter().enumerate() {
+        // A row without an equilibrium keeps its load and is NaN otherwise; a column that is
+        // undefined for this cell (None) is left out.
+        let col: Option<Vec<f64>> = rows
+            .iter()
+            .zip(&pressures)
+            .map(|(r, &p)| match (r, *key) {
+                (Ok(rec), _) => rec[j].1,
+                (Err(_), "pressure") => Some(cell.0.pressure_hat(p)),
+                (Err(_), "p") => Some(p),
+                (Err(_), "moment" | "mu") => first[j].1,
+                (Err(_), _) => Some(f64::NAN),
+            })
+            .collect();
+        if let Some(col) = col {
+            d.set_item(*key, col.into_pyarray(py))?;
         }
     }
+    let status: Vec<String> = rows
+        .iter()
+        .map(|r| match r {
+            Ok(_) => "ok".to_string(),
+            Err(e) => format!("no equilibrium: {e}"),
+        })
+        .collect();
+    d.set_item("status", status)?;
     Ok(d)
 }
 

@@ -109,6 +109,22 @@ def test_bad_input_raises_value_error_naming_the_parameter():
         turgor.sweep(cell, [0.1, 0.01])
 
 
+def test_moment_sweep_marks_states_beyond_the_fold():
+    # The nearly flaccid cell's thin walls buckle under small moments: at Θ = π/2 the loaded
+    # branch carries μ̂ ≈ 0.0038 at 𝒫 = 1e-6, so those rows have no equilibrium; at 𝒫 = 0.1
+    # it carries μ̂ = 0.01.
+    cell = turgor.Cell.symmetric(0.5, 1e-4, np.pi / 2)
+    d = turgor.sweep(cell, [1e-6, 0.1], moment=0.01 * 0.5)
+    assert d["status"][0].startswith("no equilibrium") and "fold" in d["status"][0]
+    assert d["status"][1] == "ok"
+    np.testing.assert_array_equal(d["pressure"], [1e-6, 0.1])
+    assert np.isnan(d["phi"][0]) and d["phi"][1] > 0.05
+    assert abs(d["phi"][1] - turgor.solve(cell, 0.1, moment=0.01 * 0.5).phi) < 1e-9
+    # With no row solved, the first failure is raised.
+    with pytest.raises(turgor.ConvergenceError):
+        turgor.sweep(cell, [1e-6], moment=0.01 * 0.5)
+
+
 def test_non_convergence_raises_convergence_error():
     cell = turgor.Cell.symmetric(0.5, 1e-7, np.pi / 4)
     with pytest.raises(turgor.ConvergenceError) as info:

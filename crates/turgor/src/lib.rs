@@ -34,6 +34,7 @@ pub mod walls;
 
 pub use error::{ConvergenceError, Error, InputError};
 pub use solve::{
-    flaccid_response, solve, sweep_pressures, Equilibrium, FlaccidResponse, SolveOptions,
+    flaccid_response, solve, sweep_pressure_rows, sweep_pressures, Equilibrium, FlaccidResponse,
+    SolveOptions,
 };
 pub use walls::{Cell, LateralWall, Load, SurfaceWall};

@@ -876,25 +876,42 @@ pub fn solve(cell: &Cell, load: &Load, opts: &SolveOptions) -> Result<Equilibriu
 
 /// Solve `cell` at each pressure of `pressures` (Pa, non-decreasing, ≥ 0) with moment `moment`
 /// (N), following one continuation path; `on_row` receives each equilibrium as it is found
-/// and may stop the sweep by returning an error.
+/// and may stop the sweep by returning an error. The first state that cannot be solved ends
+/// the sweep with its error ([`sweep_pressure_rows`] goes on past states whose moment cannot
+/// be applied).
 pub fn sweep_pressures(
     cell: &Cell,
     pressures: &[f64],
     moment: f64,
     opts: &SolveOptions,
-    on_row: impl FnMut(Equilibrium) -> Result<(), Error>,
+    mut on_row: impl FnMut(Equilibrium) -> Result<(), Error>,
+) -> Result<(), Error> {
+    sweep(cell, pressures, moment, opts, true, |row| on_row(row?))
+}
+
+/// [`sweep_pressures`], handing `on_row` each state's own failure too: with a moment, a
+/// pressure where the moment lies beyond the fold of the loaded branch (typically the low
+/// pressures, where thin walls buckle under small moments) gives an `Err` row, and the sweep
+/// goes on to the next pressure (the pressure continuation, at μ = 0, is not affected). Only a
+/// failure of the pressure continuation itself ends the sweep.
+pub fn sweep_pressure_rows(
+    cell: &Cell,
+    pressures: &[f64],
+    moment: f64,
+    opts: &SolveOptions,
+    on_row: impl FnMut(Result<Equilibrium, Error>) -> Result<(), Error>,
 ) -> Result<(), Error> {
     sweep(cell, pressures, moment, opts, true, on_row)
 }
 
-/// [`sweep_pressures`], with the mirror-symmetry reduction (`reduce`) optional (for tests).
+/// [`sweep_pressure_rows`], with the mirror-symmetry reduction (`reduce`) optional (for tests).
 fn sweep(
     cell: &Cell,
     pressures: &[f64],
     moment: f64,
     opts: &SolveOptions,
     reduce: bool,
-    mut on_row: impl FnMut(Equilibrium) -> Result<(), Error>,
+    mut on_row: impl FnMut(Result<Equilibrium, Error>) -> Result<(), Error>,
 ) -> Result<(), Error> {
     cell.validate()?;
     opts.validate()?;
@@ -916,14 +933,14 @@ fn sweep(
     let mut row = |model: &CellModel, sol: &Solution, lin: Option<&mut Linearization>, half| {
         let eq = if moment_hat != 0.0 {
             let full = if half { mirror(sol) } else { sol.clone() };
-            let (m, s) = apply_moment(model, &full, moment_hat, opts)
-                .map_err(|e| with_user_moment(e, cell))?;
-            evaluate(cell, &m, &WholeCell(m), &s, None, opts)?
+            apply_moment(model, &full, moment_hat, opts)
+                .map_err(|e| with_user_moment(e, cell))
+                .and_then(|(m, s)| evaluate(cell, &m, &WholeCell(m), &s, None, opts))
         } else if half {
             let disc = MirroredCell(HalfCellModel::new(*model));
-            evaluate(cell, model, &disc, sol, lin, opts)?
+            evaluate(cell, model, &disc, sol, lin, opts)
         } else {
-            evaluate(cell, model, &WholeCell(*model), sol, lin, opts)?
+            evaluate(cell, model, &WholeCell(*model), sol, lin, opts)
         };
         on_row(eq)
     };
@@ -1058,7 +1075,7 @@ mod tests {
             &SolveOptions::default(),
             reduce,
             |eq| {
-                rows.push(eq);
+                rows.push(eq?);
                 Ok(())
             },
         )

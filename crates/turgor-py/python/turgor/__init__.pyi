@@ -189,9 +189,12 @@ def sweep(
     tol: float = 1e-7,
     max_nodes: int = 20000,
     error_tol: float = 1e-9,
-) -> dict[str, npt.NDArray[np.float64]]:
+) -> dict[str, npt.NDArray[np.float64] | list[str]]:
     """Solve at each (non-decreasing) pressure along one continuation path, GIL released.
-    Returns float64 arrays keyed like the CLI's CSV columns."""
+    Returns float64 arrays keyed like the CLI's CSV columns, and `status`: "ok" per row, or
+    why the row has no equilibrium (with a moment: the moment lies beyond the fold of the
+    loaded branch at that pressure; its values are then NaN). Raises ConvergenceError if the
+    pressure continuation itself stops, or if no row has an equilibrium."""
 
 def theta_max(aspect: float) -> float:
     """Θ_max: root of sin Θ = 𝒜(π/2 − Θ) (paper eq. 7)."""
