@@ -719,8 +719,8 @@ fn suggestion(datum: Datum, reached: f64, w: f64, cause: &turgor_bvp::BvpError) 
         Datum::Pressure if w > INFLATED_WIDTH => format!(
             "a smaller target pressure: the cell inflates without bound (its width is {w:.3e} L̄ at \
              𝒫 = {reached:.4e}); a wall obeying the model's linear Hooke's law has no equilibrium \
-             beyond a critical pressure (a membrane of radius R stretches by 1/(1 − pR/Y)), and \
-             strains this large are outside the model anyway"
+             beyond a critical pressure (a membrane arc of relaxed radius R₀ stretches by 1/(1 − pR₀/Y)), \
+             and strains this large are outside the model anyway"
         ),
         Datum::Pressure => "a smaller target pressure, a larger node budget (--max-nodes) or a looser \
                             tolerance (--tol); at 𝒫 ≳ 1 strains are large and the model's Hooke's law is doubtful"
