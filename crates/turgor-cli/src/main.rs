@@ -90,7 +90,8 @@ pub struct SolverArgs {
     #[arg(long, default_value_t = SolveOptions::default().max_nodes)]
     max_nodes: usize,
     /// Target of the reported error estimate (> 0): the mesh is bisected until it is met.
-    /// `--tol 1e-5 --error-tol 1e-7` is 3–5× faster, with errors still below 1e-7
+    /// `--tol 1e-4 --error-tol 3e-7` (the benchmarks' setting matched to scipy's accuracy) is
+    /// 2–4× faster, with errors still below 3e-7
     #[arg(long, default_value_t = SolveOptions::default().error_tol, allow_hyphen_values = true)]
     error_tol: f64,
 }

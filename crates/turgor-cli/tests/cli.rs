@@ -52,7 +52,7 @@ fn solve_prints_a_table_by_default() {
 
 #[test]
 fn looser_error_target_stays_within_its_claim() {
-    // `--tol 1e-5 --error-tol 1e-7` (the fast setting suggested by `--help`):
+    // `--tol 1e-4 --error-tol 3e-7` (the fast setting suggested by `--help`):
     // the claimed estimate meets the target and the outputs stay within it of the default
     // (1e-9) solution.
     let args = [
@@ -66,10 +66,10 @@ fn looser_error_target_stays_within_its_claim() {
     ];
     let fine = json(&turgor(&args));
     let fast = json(&turgor(
-        &[&args[..], &["--tol", "1e-5", "--error-tol", "1e-7"]].concat(),
+        &[&args[..], &["--tol", "1e-4", "--error-tol", "3e-7"]].concat(),
     ));
     let claim = fast["error_estimate"].as_f64().unwrap();
-    assert!(claim <= 1e-7, "claimed {claim}");
+    assert!(claim <= 3e-7, "claimed {claim}");
     assert!(fast["nodes"].as_f64() < fine["nodes"].as_f64());
     for key in [
         "w_hat",

@@ -396,7 +396,7 @@ fn options(tol: f64, max_nodes: usize, error_tol: f64) -> PyResult<SolveOptions>
 /// Solve one equilibrium of `cell` at `pressure` (Pa; 𝒫 for `Cell.symmetric`) and applied
 /// `moment` (N per unit depth; 𝒜μ̂ for `Cell.symmetric`). Releases the GIL while solving.
 #[pyfunction]
-#[pyo3(signature = (cell, pressure, moment = 0.0, *, tol = 1e-7, max_nodes = 20_000, error_tol = 1e-9))]
+#[pyo3(signature = (cell, pressure, moment = 0.0, *, tol = 1e-5, max_nodes = 20_000, error_tol = 1e-9))]
 fn solve(
     py: Python<'_>,
     cell: PyCell,
@@ -418,7 +418,7 @@ fn solve(
 /// line's CSV columns (`pressure, phi, t_hat, w_hat, area_hat, strain_max, kappa_eff_hat,
 /// b_eff_hat, error_estimate, p, w, …`); `b_eff_hat`/`b_eff` are present only where defined.
 #[pyfunction]
-#[pyo3(signature = (cell, pressures, moment = 0.0, *, tol = 1e-7, max_nodes = 20_000, error_tol = 1e-9))]
+#[pyo3(signature = (cell, pressures, moment = 0.0, *, tol = 1e-5, max_nodes = 20_000, error_tol = 1e-9))]
 fn sweep<'py>(
     py: Python<'py>,
     cell: PyCell,

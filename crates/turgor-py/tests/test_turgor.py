@@ -69,9 +69,9 @@ def test_sweep_returns_float64_arrays():
 def test_looser_error_target_is_met_and_honest():
     cell = turgor.Cell.symmetric(0.5, 1e-4, math.pi / 4)
     pressures = np.logspace(-4, 0, 9)
-    fast = turgor.sweep(cell, pressures, tol=1e-5, error_tol=1e-7)
+    fast = turgor.sweep(cell, pressures, tol=1e-4, error_tol=3e-7)
     ref = turgor.sweep(cell, pressures)
-    assert np.all(fast["error_estimate"] <= 1e-7)
+    assert np.all(fast["error_estimate"] <= 3e-7)
     for key in ["w_hat", "area_hat", "b_eff_hat"]:
         assert np.all(np.abs(fast[key] / ref[key] - 1) <= fast["error_estimate"] + 1e-9), key
     with pytest.raises(ValueError, match="error_tol"):

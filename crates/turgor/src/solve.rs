@@ -20,9 +20,11 @@ use turgor_bvp::{
 /// Options of a solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolveOptions {
-    /// RMS relative residual target of the collocation solution on every interval. The
-    /// default, 1e-7, gives outputs with a relative error below 1e-9 on the paper's range
-    /// (see the convergence-study tests).
+    /// RMS relative residual target of the collocation solution on every interval (the mesh
+    /// the continuation adapts; the reported values come from its bisection(s), refined until
+    /// the error estimate meets `error_tol`). The default, 1e-5, gives outputs with a relative
+    /// error below 1e-9 on the paper's range (see the convergence-study tests); until the
+    /// fourth session it was 1e-7, which meets the same `error_tol` at 1.3–3× the cost.
     pub tol: f64,
     /// Node budget of the mesh.
     pub max_nodes: usize,
@@ -36,7 +38,7 @@ pub struct SolveOptions {
 impl Default for SolveOptions {
     fn default() -> Self {
         Self {
-            tol: 1e-7,
+            tol: 1e-5,
             max_nodes: 20_000,
             initial_nodes: 21,
             error_tol: 1e-9,

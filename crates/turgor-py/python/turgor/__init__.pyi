@@ -172,13 +172,13 @@ def solve(
     pressure: float,
     moment: float = 0.0,
     *,
-    tol: float = 1e-7,
+    tol: float = 1e-5,
     max_nodes: int = 20000,
     error_tol: float = 1e-9,
 ) -> Equilibrium:
     """Solve one equilibrium at pressure (Pa; 𝒫 for Cell.symmetric) and moment (N per unit
     depth). `error_tol` is the target of the reported error estimate (the mesh is bisected
-    until it is met); `tol=1e-5, error_tol=1e-7` is 3-5x faster with errors still below 1e-7.
+    until it is met); `tol=1e-4, error_tol=3e-7` is 2-4x faster with errors still below 3e-7.
     Raises ValueError for bad input and ConvergenceError if the load is not reached."""
 
 def sweep(
@@ -186,7 +186,7 @@ def sweep(
     pressures: Sequence[float] | npt.NDArray[np.float64],
     moment: float = 0.0,
     *,
-    tol: float = 1e-7,
+    tol: float = 1e-5,
     max_nodes: int = 20000,
     error_tol: float = 1e-9,
 ) -> dict[str, npt.NDArray[np.float64] | list[str]]:
