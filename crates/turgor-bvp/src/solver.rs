@@ -987,13 +987,7 @@ mod tests {
                 BratuDlambda
             }
         }
-        let x = uniform(0.0, 1.0, 11);
-        let start = solve(
-            &Bratu { lambda: 0.0 },
-            Solution::guess(x, vec![0.0; 22], vec![], 2).unwrap(),
-            &SolverOptions::default(),
-        )
-        .unwrap();
+        let start = bratu_start();
         let opts = ContinuationOptions {
             initial_step: 0.5,
             ..Default::default()

@@ -446,9 +446,8 @@ fn sweep<'py>(
             None => Ok(PyDict::new(py)),
         };
     };
-    let keys: Vec<&'static str> = first.iter().map(|(k, _)| *k).collect();
     let d = PyDict::new(py);
-    for (j, key) in keys.iter().enumerate() {
+    for (j, (key, first_value)) in first.iter().enumerate() {
         // A row without an equilibrium keeps its load and is NaN otherwise; a column that is
         // undefined for this cell (None) is left out.
         let col: Option<Vec<f64>> = rows
@@ -458,7 +457,7 @@ fn sweep<'py>(
                 (Ok(rec), _) => rec[j].1,
                 (Err(_), "pressure") => Some(cell.0.pressure_hat(p)),
                 (Err(_), "p") => Some(p),
-                (Err(_), "moment" | "mu") => first[j].1,
+                (Err(_), "moment" | "mu") => *first_value,
                 (Err(_), _) => Some(f64::NAN),
             })
             .collect();
