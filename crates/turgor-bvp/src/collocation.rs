@@ -14,6 +14,7 @@
 use crate::abd::AbdMatrix;
 use crate::pool;
 use crate::problem::{BvpProblem, DataDerivative};
+use crate::stages::Stages;
 
 /// Scratch buffers for one mesh; reused across Newton iterations (no allocation in the loop).
 #[derive(Debug, Default, Clone)]
@@ -222,13 +223,13 @@ pub fn jacobian<P: BvpProblem + ?Sized>(
 
 /// The state and parameter counts of a kernel: known at compile time for the shapes turgor
 /// uses (the compiler then unrolls the short loops of the one body), at run time otherwise.
-trait Shape: Copy {
+pub(crate) trait Shape: Copy {
     fn n(self) -> usize;
     fn k(self) -> usize;
 }
 
 #[derive(Clone, Copy)]
-struct Fixed<const N: usize, const K: usize>;
+pub(crate) struct Fixed<const N: usize, const K: usize>;
 
 impl<const N: usize, const K: usize> Shape for Fixed<N, K> {
     #[inline(always)]
@@ -242,9 +243,9 @@ impl<const N: usize, const K: usize> Shape for Fixed<N, K> {
 }
 
 #[derive(Clone, Copy)]
-struct Dynamic {
-    n: usize,
-    k: usize,
+pub(crate) struct Dynamic {
+    pub(crate) n: usize,
+    pub(crate) k: usize,
 }
 
 impl Shape for Dynamic {
@@ -423,7 +424,7 @@ pub fn stage_derivatives(
     dp: &[f64],
     terms: &DataTerms,
     ws: &Workspace,
-) -> StageDerivatives {
+) -> Stages {
     match (n, k) {
         (4, 2) => stage_derivatives_of(Fixed::<4, 2>, x, dy, dp, terms, ws),
         (8, 3) => stage_derivatives_of(Fixed::<8, 3>, x, dy, dp, terms, ws),
@@ -439,7 +440,7 @@ fn stage_derivatives_of<S: Shape>(
     dp: &[f64],
     terms: &DataTerms,
     ws: &Workspace,
-) -> StageDerivatives {
+) -> Stages {
     let (n, k) = (shape.n(), shape.k());
     let nodes = x.len();
     let tangent = |jy: &[f64], jp: &[f64], dy: &[f64], fq: &[f64], out: &mut [f64]| {
@@ -486,23 +487,11 @@ fn stage_derivatives_of<S: Shape>(
             &mut dfm[a..b],
         );
     }
-    StageDerivatives {
-        df,
-        dymid: dym,
-        dfmid: dfm,
+    Stages {
+        f_nodes: df,
+        y: vec![dym],
+        f: vec![dfm],
     }
-}
-
-/// The derivative of a discrete solution's slopes and midpoint stages along a solution
-/// derivative ([`stage_derivatives`]).
-#[derive(Debug, Clone, PartialEq)]
-pub struct StageDerivatives {
-    /// `d f(s_i, y_i, p; q)/dq` at the nodes, node-major.
-    pub df: Vec<f64>,
-    /// The derivative of the midpoint stage values `y_m` of every interval, interval-major.
-    pub dymid: Vec<f64>,
-    /// `d f(s_m, y_m, p; q)/dq` at the interval midpoints, interval-major.
-    pub dfmid: Vec<f64>,
 }
 
 /// Cubic Hermite interpolation of `(y, f)` (`n` states per node) on interval `i` at relative

@@ -7,6 +7,10 @@
 //!   [`DataDerivative`] (derivatives with respect to fixed data, for sensitivities);
 //! * [`collocation`]: 3-stage Lobatto IIIA collocation (4th order), as in MATLAB's `bvp4c`
 //!   and scipy's `solve_bvp`, with its residual estimate;
+//! * [`mirk6`]: 5-stage mono-implicit Runge–Kutta collocation (6th order), to finish a
+//!   solution on a mesh adapted with the 4th-order scheme;
+//! * [`stages`]: what both schemes offer a problem's post-processing (stages, quadrature,
+//!   exact sensitivities: the [`Linearized`] trait);
 //! * [`abd`]: the almost-block-diagonal LU that makes one Newton step O(N);
 //! * [`solver`]: damped Newton, residual-controlled mesh refinement, bisected-mesh re-solves
 //!   and exact sensitivities of the discrete solution;
@@ -39,11 +43,12 @@ pub mod abd;
 pub mod collocation;
 pub mod continuation;
 pub mod error;
+pub mod mirk6;
 mod pool;
 pub mod problem;
 pub mod solver;
+pub mod stages;
 
-pub use collocation::StageDerivatives;
 pub use continuation::{
     continuation, ContinuationError, ContinuationFailure, ContinuationOptions, Family, StepScale,
 };
@@ -53,3 +58,4 @@ pub use solver::{
     newton, solve, solve_fixed_mesh, solve_fixed_mesh_linearized, solve_linearized, Linearization,
     Sensitivity, Solution, SolverOptions,
 };
+pub use stages::{Linearized, StageScheme, Stages, LOBATTO4, MIRK6};

@@ -75,6 +75,21 @@ pub trait BvpProblem {
         }
     }
 
+    /// `∂f/∂s` at `(s, y, p)` (n entries): zero for an autonomous system. The default takes
+    /// central differences (relative error ~1e-10); override it when `f` does not depend on
+    /// `s` or the derivative is known. Used for second derivatives `y'' = ∂f/∂y f + ∂f/∂s`
+    /// ([`crate::mirk6::Linearization6::second_derivatives`]).
+    fn rhs_ds(&self, s: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
+        let n = self.n_states();
+        let h = 1e-5 * (1.0 + s.abs());
+        let mut fm = vec![0.0; n];
+        self.rhs(s + h, y, p, out);
+        self.rhs(s - h, y, p, &mut fm);
+        for (o, m) in out.iter_mut().zip(&fm) {
+            *o = (*o - m) / (2.0 * h);
+        }
+    }
+
     /// Number of boundary rows at the right end.
     fn n_right(&self) -> usize {
         self.n_states() + self.n_params() - self.n_left()

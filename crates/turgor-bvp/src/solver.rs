@@ -1,10 +1,99 @@
 //! The solver: damped Newton on the collocation equations, residual-controlled mesh
 //! refinement, uniform bisection for global error estimates, and exact sensitivities.
 
-use crate::abd::AbdLu;
-use crate::collocation::{self, StageDerivatives, Workspace};
+use crate::abd::{AbdLu, AbdMatrix};
+use crate::collocation::{self, Workspace};
 use crate::error::BvpError;
 use crate::problem::{BvpProblem, DataDerivative};
+use crate::stages::{Linearized, Stages};
+
+/// A discretization as Newton sees it: its residual and Newton matrix on a mesh, with the
+/// scratch they share.
+pub(crate) trait Scheme {
+    type Workspace: Default;
+    /// The residual in ABD row order; `false` if not finite.
+    fn residual<P: BvpProblem + ?Sized>(
+        problem: &P,
+        x: &[f64],
+        y: &[f64],
+        p: &[f64],
+        ws: &mut Self::Workspace,
+        out: &mut [f64],
+    ) -> bool;
+    /// The Newton matrix at the point of the last residual.
+    fn jacobian<P: BvpProblem + ?Sized>(
+        problem: &P,
+        x: &[f64],
+        y: &[f64],
+        p: &[f64],
+        ws: &mut Self::Workspace,
+    ) -> AbdMatrix;
+    /// Hand a Newton matrix back for reuse.
+    fn recycle(_ws: &mut Self::Workspace, _a: AbdMatrix) {}
+    /// `f` at the nodes, from the last residual.
+    fn slopes(ws: &Self::Workspace) -> &[f64];
+}
+
+/// The 3-stage Lobatto IIIA scheme ([`collocation`]).
+pub(crate) struct Lobatto4;
+
+impl Scheme for Lobatto4 {
+    type Workspace = Workspace;
+    fn residual<P: BvpProblem + ?Sized>(
+        problem: &P,
+        x: &[f64],
+        y: &[f64],
+        p: &[f64],
+        ws: &mut Workspace,
+        out: &mut [f64],
+    ) -> bool {
+        collocation::residual(problem, x, y, p, ws, out)
+    }
+    fn jacobian<P: BvpProblem + ?Sized>(
+        problem: &P,
+        x: &[f64],
+        y: &[f64],
+        p: &[f64],
+        ws: &mut Workspace,
+    ) -> AbdMatrix {
+        collocation::jacobian(problem, x, y, p, ws)
+    }
+    fn recycle(ws: &mut Workspace, a: AbdMatrix) {
+        ws.recycle(a);
+    }
+    fn slopes(ws: &Workspace) -> &[f64] {
+        &ws.f
+    }
+}
+
+/// The 5-stage MIRK6 scheme ([`crate::mirk6`]).
+pub(crate) struct Mirk6;
+
+impl Scheme for Mirk6 {
+    type Workspace = crate::mirk6::Workspace;
+    fn residual<P: BvpProblem + ?Sized>(
+        problem: &P,
+        x: &[f64],
+        y: &[f64],
+        p: &[f64],
+        ws: &mut Self::Workspace,
+        out: &mut [f64],
+    ) -> bool {
+        crate::mirk6::residual(problem, x, y, p, ws, out)
+    }
+    fn jacobian<P: BvpProblem + ?Sized>(
+        problem: &P,
+        x: &[f64],
+        y: &[f64],
+        p: &[f64],
+        ws: &mut Self::Workspace,
+    ) -> AbdMatrix {
+        crate::mirk6::jacobian(problem, x, y, p, ws)
+    }
+    fn slopes(ws: &Self::Workspace) -> &[f64] {
+        ws.slopes()
+    }
+}
 
 /// Options of [`solve`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -233,6 +322,27 @@ fn newton_from<P: BvpProblem + ?Sized>(
     opts: &SolverOptions,
     reuse: Option<&Linearization>,
 ) -> Result<(Workspace, Vec<f64>, usize), BvpError> {
+    newton_generic::<Lobatto4, P>(problem, sol, opts, reuse.map(|l| (&l.x[..], &l.lu)))
+}
+
+/// [`newton`] for the scheme `S` (used for the MIRK6 finish, [`crate::mirk6`]): the converged
+/// solution's workspace and the iterations.
+pub(crate) fn newton_with<S: Scheme, P: BvpProblem + ?Sized>(
+    problem: &P,
+    sol: &mut Solution,
+    opts: &SolverOptions,
+) -> Result<(S::Workspace, usize), BvpError> {
+    newton_generic::<S, P>(problem, sol, opts, None).map(|(ws, _, iters)| (ws, iters))
+}
+
+/// The damped Newton iteration of [`newton_from`], for the scheme `S`; `reuse`: a mesh and a
+/// factored Newton matrix on it to try chord steps with first.
+fn newton_generic<S: Scheme, P: BvpProblem + ?Sized>(
+    problem: &P,
+    sol: &mut Solution,
+    opts: &SolverOptions,
+    reuse: Option<(&[f64], &AbdLu)>,
+) -> Result<(S::Workspace, Vec<f64>, usize), BvpError> {
     let n = problem.n_states();
     let k = problem.n_params();
     if sol.n != n || sol.p.len() != k {
@@ -245,22 +355,22 @@ fn newton_from<P: BvpProblem + ?Sized>(
         )));
     }
     let size = collocation::system_size(problem, sol.nodes());
-    let mut ws = Workspace::default();
+    let mut ws = S::Workspace::default();
     let mut res = vec![0.0; size];
-    if !collocation::residual(problem, &sol.x, &sol.y, &sol.p, &mut ws, &mut res) {
+    if !S::residual(problem, &sol.x, &sol.y, &sol.p, &mut ws, &mut res) {
         return Err(BvpError::NonFinite);
     }
     let w = weights(sol, k);
-    let same_mesh = |l: &&Linearization| l.x == sol.x && l.lu.dim() == size;
-    if let Some(lu) = reuse.filter(same_mesh).map(|l| &l.lu) {
+    let same_mesh = |(x, lu): &(&[f64], &AbdLu)| *x == sol.x.as_slice() && lu.dim() == size;
+    if let Some((_, lu)) = reuse.filter(same_mesh) {
         let mut step = Vec::with_capacity(size);
         negate_into(&res, &mut step);
         lu.solve_in_place(&mut step);
         let norm = weighted_norm(&step, &w);
         if norm.is_finite()
-            && chord_steps(problem, sol, lu, step, norm, &w, opts, &mut ws, &mut res)?
+            && chord_steps::<S, P>(problem, sol, lu, step, norm, &w, opts, &mut ws, &mut res)?
         {
-            sol.f.copy_from_slice(&ws.f);
+            sol.f.copy_from_slice(S::slopes(&ws));
             return Ok((ws, res, 1));
         }
     }
@@ -269,9 +379,9 @@ fn newton_from<P: BvpProblem + ?Sized>(
     let (mut delta, mut simp) = (Vec::with_capacity(size), Vec::with_capacity(size));
     let (mut base_y, mut base_p) = (sol.y.clone(), sol.p.clone());
     for it in 0..opts.max_newton_iterations {
-        let jac = collocation::jacobian(problem, &sol.x, &sol.y, &sol.p, &mut ws);
+        let jac = S::jacobian(problem, &sol.x, &sol.y, &sol.p, &mut ws);
         let lu = jac.factor()?;
-        ws.recycle(jac);
+        S::recycle(&mut ws, jac);
         negate_into(&res, &mut delta);
         lu.solve_in_place(&mut delta);
         let nrm = weighted_norm(&delta, &w);
@@ -281,10 +391,10 @@ fn newton_from<P: BvpProblem + ?Sized>(
         last = nrm;
         if nrm < opts.newton_tol {
             apply_step(sol, &delta, k, 1.0);
-            if !collocation::residual(problem, &sol.x, &sol.y, &sol.p, &mut ws, &mut res) {
+            if !S::residual(problem, &sol.x, &sol.y, &sol.p, &mut ws, &mut res) {
                 return Err(BvpError::NonFinite);
             }
-            sol.f.copy_from_slice(&ws.f);
+            sol.f.copy_from_slice(S::slopes(&ws));
             return Ok((ws, res, it + 1));
         }
         // Damped step with the natural monotonicity test (Deuflhard): accept λ when the
@@ -296,7 +406,7 @@ fn newton_from<P: BvpProblem + ?Sized>(
             sol.y.copy_from_slice(&base_y);
             sol.p.copy_from_slice(&base_p);
             apply_step(sol, &delta, k, lambda);
-            let finite = collocation::residual(problem, &sol.x, &sol.y, &sol.p, &mut ws, &mut res);
+            let finite = S::residual(problem, &sol.x, &sol.y, &sol.p, &mut ws, &mut res);
             if finite {
                 negate_into(&res, &mut simp);
                 lu.solve_in_place(&mut simp);
@@ -307,13 +417,11 @@ fn newton_from<P: BvpProblem + ?Sized>(
                         // is at round-off level (then the residual at hand is the final one).
                         if ns > ROUND_OFF * opts.newton_tol {
                             apply_step(sol, &simp, k, 1.0);
-                            if !collocation::residual(
-                                problem, &sol.x, &sol.y, &sol.p, &mut ws, &mut res,
-                            ) {
+                            if !S::residual(problem, &sol.x, &sol.y, &sol.p, &mut ws, &mut res) {
                                 return Err(BvpError::NonFinite);
                             }
                         }
-                        sol.f.copy_from_slice(&ws.f);
+                        sol.f.copy_from_slice(S::slopes(&ws));
                         return Ok((ws, res, it + 1));
                     }
                     if lambda == 1.0 && ns <= CHORD_CONTRACTION * nrm {
@@ -321,8 +429,10 @@ fn newton_from<P: BvpProblem + ?Sized>(
                         // this factorization while they keep contracting that fast; a chord
                         // step costs a residual and a solve instead of a new Jacobian and LU.
                         let step = std::mem::take(&mut simp);
-                        if chord_steps(problem, sol, &lu, step, ns, &w, opts, &mut ws, &mut res)? {
-                            sol.f.copy_from_slice(&ws.f);
+                        if chord_steps::<S, P>(
+                            problem, sol, &lu, step, ns, &w, opts, &mut ws, &mut res,
+                        )? {
+                            sol.f.copy_from_slice(S::slopes(&ws));
                             return Ok((ws, res, it + 1));
                         }
                     }
@@ -361,7 +471,7 @@ const CHORD_CONTRACTION: f64 = 0.1;
 /// (`sol`, `res`, `ws` at the converged point), `Ok(false)` when the contraction slowed down
 /// (`sol` at the last point whose correction contracted, `res`/`ws` evaluated there).
 #[allow(clippy::too_many_arguments)]
-fn chord_steps<P: BvpProblem + ?Sized>(
+fn chord_steps<S: Scheme, P: BvpProblem + ?Sized>(
     problem: &P,
     sol: &mut Solution,
     lu: &AbdLu,
@@ -369,7 +479,7 @@ fn chord_steps<P: BvpProblem + ?Sized>(
     mut norm: f64,
     w: &[f64],
     opts: &SolverOptions,
-    ws: &mut Workspace,
+    ws: &mut S::Workspace,
     res: &mut [f64],
 ) -> Result<bool, BvpError> {
     let k = problem.n_params();
@@ -379,7 +489,7 @@ fn chord_steps<P: BvpProblem + ?Sized>(
         y0.copy_from_slice(&sol.y);
         p0.copy_from_slice(&sol.p);
         apply_step(sol, &step, k, 1.0);
-        let finite = collocation::residual(problem, &sol.x, &sol.y, &sol.p, ws, res);
+        let finite = S::residual(problem, &sol.x, &sol.y, &sol.p, ws, res);
         negate_into(res, &mut next);
         let ns = if finite {
             lu.solve_in_place(&mut next);
@@ -393,7 +503,7 @@ fn chord_steps<P: BvpProblem + ?Sized>(
         if ns.is_finite() && ns < opts.newton_tol && ns * (ns / norm) < 1e-2 * opts.newton_tol {
             if ns > ROUND_OFF * opts.newton_tol {
                 apply_step(sol, &next, k, 1.0);
-                if !collocation::residual(problem, &sol.x, &sol.y, &sol.p, ws, res) {
+                if !S::residual(problem, &sol.x, &sol.y, &sol.p, ws, res) {
                     return Err(BvpError::NonFinite);
                 }
             }
@@ -404,7 +514,7 @@ fn chord_steps<P: BvpProblem + ?Sized>(
                 // Not even monotone: back to the last point, and its residual.
                 sol.y.copy_from_slice(&y0);
                 sol.p.copy_from_slice(&p0);
-                if !collocation::residual(problem, &sol.x, &sol.y, &sol.p, ws, res) {
+                if !S::residual(problem, &sol.x, &sol.y, &sol.p, ws, res) {
                     return Err(BvpError::NonFinite);
                 }
             }
@@ -546,6 +656,8 @@ pub struct Linearization {
     p: Vec<f64>,
     ws: Workspace,
     lu: AbdLu,
+    /// The solution's node slopes and midpoint stages.
+    stages: Stages,
 }
 
 impl Linearization {
@@ -580,12 +692,18 @@ impl Linearization {
         mut ws: Workspace,
     ) -> Result<Self, BvpError> {
         let lu = collocation::jacobian(problem, &sol.x, &sol.y, &sol.p, &mut ws).factor()?;
+        let stages = Stages {
+            f_nodes: ws.f.clone(),
+            y: vec![ws.ymid.clone()],
+            f: vec![ws.fmid.clone()],
+        };
         Ok(Self {
             x: sol.x.clone(),
             y: sol.y.clone(),
             p: sol.p.clone(),
             ws,
             lu,
+            stages,
         })
     }
 
@@ -604,7 +722,7 @@ impl Linearization {
         &mut self,
         problem: &P,
         d: &D,
-    ) -> (Sensitivity, StageDerivatives) {
+    ) -> (Sensitivity, Stages) {
         let (sens, terms) = self.sensitivity_terms(problem, d);
         let (n, k) = (problem.n_states(), problem.n_params());
         let stages =
@@ -635,27 +753,58 @@ impl Linearization {
         (Sensitivity { dy, dp }, terms)
     }
 
-    /// The stage values `y_m` at the interval midpoints and `f` there, of the solution this
-    /// linearization was built at (interval-major).
-    pub fn stages(&self) -> (&[f64], &[f64]) {
-        (&self.ws.ymid, &self.ws.fmid)
+    /// The node slopes, the midpoint stage values `y_m` and `f` there, of the solution this
+    /// linearization was built at.
+    pub fn stages(&self) -> &Stages {
+        &self.stages
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::problem::check_jacobians;
-
-    fn uniform(a: f64, b: f64, nodes: usize) -> Vec<f64> {
-        (0..nodes)
-            .map(|i| a + (b - a) * i as f64 / (nodes - 1) as f64)
-            .collect()
+impl Linearized for Linearization {
+    const SCHEME: crate::stages::StageScheme = crate::stages::LOBATTO4;
+    fn solve_fixed_mesh<P: BvpProblem + ?Sized>(
+        problem: &P,
+        guess: Solution,
+        opts: &SolverOptions,
+    ) -> Result<(Solution, Self), BvpError> {
+        solve_fixed_mesh_linearized(problem, guess, opts)
     }
+    fn of_linear_problem<P: BvpProblem + ?Sized>(
+        problem: &P,
+        zero: &Solution,
+    ) -> Result<Self, BvpError> {
+        Linearization::of_linear_problem(problem, zero)
+    }
+    fn stages(&self) -> &Stages {
+        Linearization::stages(self)
+    }
+    fn sensitivity<P: BvpProblem + ?Sized, D: DataDerivative + ?Sized>(
+        &mut self,
+        problem: &P,
+        d: &D,
+    ) -> Sensitivity {
+        Linearization::sensitivity(self, problem, d)
+    }
+    fn sensitivity_with_stages<P: BvpProblem + ?Sized, D: DataDerivative + ?Sized>(
+        &mut self,
+        problem: &P,
+        d: &D,
+    ) -> (Sensitivity, Stages) {
+        Linearization::sensitivity_with_stages(self, problem, d)
+    }
+    fn second_derivatives<P: BvpProblem + ?Sized>(&self, _problem: &P) -> Option<Vec<f64>> {
+        None
+    }
+}
+
+/// Test problems shared by the solvers' tests.
+#[cfg(test)]
+pub(crate) mod test_problems {
+    use crate::problem::{BvpProblem, DataDerivative};
 
     /// Bratu: y'' + λ eʸ = 0, y(0) = y(1) = 0.
-    struct Bratu {
-        lambda: f64,
+    pub(crate) struct Bratu {
+        pub(crate) lambda: f64,
     }
     impl BvpProblem for Bratu {
         fn n_states(&self) -> usize {
@@ -688,7 +837,7 @@ mod tests {
             gy[0] = 1.0;
         }
     }
-    struct BratuDlambda;
+    pub(crate) struct BratuDlambda;
     impl DataDerivative for BratuDlambda {
         fn rhs_dq(&self, _s: f64, y: &[f64], _p: &[f64], out: &mut [f64]) {
             out[1] = -y[0].exp();
@@ -699,7 +848,7 @@ mod tests {
 
     /// Lower-branch Bratu solution for λ = 1: y = −2 ln[cosh((x − ½)ϑ/2) / cosh(ϑ/4)],
     /// ϑ = √(2λ) cosh(ϑ/4).
-    fn bratu_exact(x: f64) -> f64 {
+    pub(crate) fn bratu_exact(x: f64) -> f64 {
         let mut th: f64 = 1.0;
         for _ in 0..200 {
             th = (2.0f64).sqrt() * (th / 4.0).cosh();
@@ -709,7 +858,7 @@ mod tests {
 
     /// Eigenvalue problem with an unknown parameter: y'' = −p y, y(0) = 0, y'(0) = 1,
     /// y(1) = 0. First mode: p = π², y = sin(πx)/π.
-    struct Eigen;
+    pub(crate) struct Eigen;
     impl BvpProblem for Eigen {
         fn n_states(&self) -> usize {
             2
@@ -743,6 +892,19 @@ mod tests {
         fn bc_right_jacobian(&self, _yb: &[f64], _p: &[f64], gy: &mut [f64], _gp: &mut [f64]) {
             gy[0] = 1.0;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::test_problems::*;
+    use super::*;
+    use crate::problem::check_jacobians;
+
+    fn uniform(a: f64, b: f64, nodes: usize) -> Vec<f64> {
+        (0..nodes)
+            .map(|i| a + (b - a) * i as f64 / (nodes - 1) as f64)
+            .collect()
     }
 
     /// Boundary layer: ε y'' = y, y(0) = 1, y(1) = 0; y = sinh((1 − x)/√ε) / sinh(1/√ε).

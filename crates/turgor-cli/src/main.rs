@@ -18,7 +18,7 @@ use std::process::ExitCode;
 use thiserror::Error;
 use turgor::config::{load_config, SweepRange};
 use turgor::units::parse_angle;
-use turgor::{solve, sweep_pressure_rows, Cell, InputError, Load, SolveOptions};
+use turgor::{solve, sweep_pressure_rows, Cell, InputError, Load, Order, SolveOptions};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -90,10 +90,23 @@ pub struct SolverArgs {
     #[arg(long, default_value_t = SolveOptions::default().max_nodes)]
     max_nodes: usize,
     /// Target of the reported error estimate (> 0): the mesh is bisected until it is met.
-    /// `--tol 1e-4 --error-tol 3e-7` (the benchmarks' setting matched to scipy's accuracy) is
-    /// 2–4× faster, with errors still below 3e-7
+    /// `--error-tol 3e-7` (the benchmarks' setting matched to scipy's accuracy) is 1.5–2×
+    /// faster, with errors still below 3e-7
     #[arg(long, default_value_t = SolveOptions::default().error_tol, allow_hyphen_values = true)]
     error_tol: f64,
+    /// Order of the discretization of the reported values: 6 (MIRK6) or 4 (Lobatto IIIA, the
+    /// continuation's); auto: 6 when --error-tol is below 3e-8
+    #[arg(long, value_enum, default_value_t = OrderArg::Auto)]
+    order: OrderArg,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+enum OrderArg {
+    Auto,
+    #[value(name = "4")]
+    Four,
+    #[value(name = "6")]
+    Six,
 }
 
 impl SolverArgs {
@@ -102,6 +115,11 @@ impl SolverArgs {
             tol: self.tol,
             max_nodes: self.max_nodes,
             error_tol: self.error_tol,
+            order: match self.order {
+                OrderArg::Auto => Order::Auto,
+                OrderArg::Four => Order::Fourth,
+                OrderArg::Six => Order::Sixth,
+            },
             ..SolveOptions::default()
         }
     }

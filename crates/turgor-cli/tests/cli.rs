@@ -52,9 +52,10 @@ fn solve_prints_a_table_by_default() {
 
 #[test]
 fn looser_error_target_stays_within_its_claim() {
-    // `--tol 1e-4 --error-tol 3e-7` (the fast setting suggested by `--help`):
-    // the claimed estimate meets the target and the outputs stay within it of the default
-    // (1e-9) solution.
+    // `--tol 1e-4 --error-tol 3e-7` (the fast setting suggested by `--help`; 4th-order
+    // outputs): the claimed estimate meets the target and the outputs stay within it of the
+    // default (1e-9, 6th-order) solution. (Its mesh is not smaller than the default's: the
+    // 6th-order outputs need fewer nodes for 1e-9 than the 4th-order ones for 3e-7.)
     let args = [
         "solve",
         "--theta",
@@ -70,7 +71,6 @@ fn looser_error_target_stays_within_its_claim() {
     ));
     let claim = fast["error_estimate"].as_f64().unwrap();
     assert!(claim <= 3e-7, "claimed {claim}");
-    assert!(fast["nodes"].as_f64() < fine["nodes"].as_f64());
     for key in [
         "w_hat",
         "area_hat",
@@ -392,7 +392,8 @@ fn a_moment_sweep_goes_on_past_states_beyond_the_fold() {
 fn non_convergence_exits_1_and_keeps_the_rows_done() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("sweep.csv");
-    // A node budget far too small for the boundary layers at 𝒫 = 1, ℬ = 1e-7.
+    // A node budget far too small for the boundary layers at 𝒫 = 1, ℬ = 1e-7 (the
+    // continuation needs 128 nodes there at the default --tol).
     let out = turgor(&[
         "sweep",
         "--theta",
@@ -402,7 +403,7 @@ fn non_convergence_exits_1_and_keeps_the_rows_done() {
         "--points",
         "7",
         "--max-nodes",
-        "200",
+        "100",
         "--out",
         path.to_str().unwrap(),
     ]);

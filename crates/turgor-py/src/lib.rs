@@ -382,11 +382,29 @@ equilibrium_methods! {
     }
 }
 
-fn options(tol: f64, max_nodes: usize, error_tol: f64) -> PyResult<SolveOptions> {
+fn options(
+    tol: f64,
+    max_nodes: usize,
+    error_tol: f64,
+    order: Option<u8>,
+) -> PyResult<SolveOptions> {
+    let order = match order {
+        None => turgor::Order::Auto,
+        Some(4) => turgor::Order::Fourth,
+        Some(6) => turgor::Order::Sixth,
+        Some(k) => {
+            return Err(input_err(InputError::range(
+                "order",
+                k as f64,
+                "4, 6 or None (6 when error_tol < 3e-8)",
+            )))
+        }
+    };
     let o = SolveOptions {
         tol,
         max_nodes,
         error_tol,
+        order,
         ..SolveOptions::default()
     };
     o.validate().map_err(input_err)?;
@@ -396,7 +414,8 @@ fn options(tol: f64, max_nodes: usize, error_tol: f64) -> PyResult<SolveOptions>
 /// Solve one equilibrium of `cell` at `pressure` (Pa; 𝒫 for `Cell.symmetric`) and applied
 /// `moment` (N per unit depth; 𝒜μ̂ for `Cell.symmetric`). Releases the GIL while solving.
 #[pyfunction]
-#[pyo3(signature = (cell, pressure, moment = 0.0, *, tol = 1e-5, max_nodes = 20_000, error_tol = 1e-9))]
+#[pyo3(signature = (cell, pressure, moment = 0.0, *, tol = 1e-4, max_nodes = 20_000, error_tol = 1e-9, order = None))]
+#[allow(clippy::too_many_arguments)]
 fn solve(
     py: Python<'_>,
     cell: PyCell,
@@ -405,8 +424,9 @@ fn solve(
     tol: f64,
     max_nodes: usize,
     error_tol: f64,
+    order: Option<u8>,
 ) -> PyResult<PyEquilibrium> {
-    let opts = options(tol, max_nodes, error_tol)?;
+    let opts = options(tol, max_nodes, error_tol, order)?;
     let load = Load { pressure, moment };
     py.detach(|| turgor::solve(&cell.0, &load, &opts))
         .map(PyEquilibrium)
@@ -418,7 +438,8 @@ fn solve(
 /// line's CSV columns (`pressure, phi, t_hat, w_hat, area_hat, strain_max, kappa_eff_hat,
 /// b_eff_hat, error_estimate, p, w, …`); `b_eff_hat`/`b_eff` are present only where defined.
 #[pyfunction]
-#[pyo3(signature = (cell, pressures, moment = 0.0, *, tol = 1e-5, max_nodes = 20_000, error_tol = 1e-9))]
+#[pyo3(signature = (cell, pressures, moment = 0.0, *, tol = 1e-4, max_nodes = 20_000, error_tol = 1e-9, order = None))]
+#[allow(clippy::too_many_arguments)]
 fn sweep<'py>(
     py: Python<'py>,
     cell: PyCell,
@@ -427,8 +448,9 @@ fn sweep<'py>(
     tol: f64,
     max_nodes: usize,
     error_tol: f64,
+    order: Option<u8>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let opts = options(tol, max_nodes, error_tol)?;
+    let opts = options(tol, max_nodes, error_tol, order)?;
     // Each row: its record, or (with a moment beyond the branch's fold there) its error.
     let rows = py.detach(|| {
         let mut rows = Vec::with_capacity(pressures.len());

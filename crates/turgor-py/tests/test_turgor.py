@@ -107,6 +107,19 @@ def test_bad_input_raises_value_error_naming_the_parameter():
         turgor.Cell(top=wall, bottom=wall, lateral=turgor.LateralWall(E=1e8, h=1e-6, L=2e-5))
     with pytest.raises(ValueError, match="non-decreasing"):
         turgor.sweep(cell, [0.1, 0.01])
+    with pytest.raises(ValueError, match="order"):
+        turgor.solve(cell, 0.1, order=5)
+
+
+@pytest.mark.skipif(not os.path.exists(CLI), reason="the turgor binary is built by `cargo test`")
+def test_both_orders_agree_within_their_estimates_and_equal_the_cli():
+    cell = turgor.Cell.symmetric(0.5, 1e-4, math.pi / 4)
+    four, six = (turgor.solve(cell, 0.1, order=k) for k in (4, 6))
+    assert turgor.solve(cell, 0.1).as_dict() == six.as_dict()  # the default is 6th order
+    for key in ["w_hat", "t_hat", "area_hat", "b_eff_hat"]:
+        assert abs(getattr(four, key) / getattr(six, key) - 1) <= four.error_estimate + six.error_estimate, key
+    ref = cli_json("--theta", "pi/4", "--pressure", "0.1", "--order", "4")
+    assert four.as_dict()["w_hat"] == ref["w_hat"] and four.error_estimate == ref["error_estimate"]
 
 
 def test_moment_sweep_marks_states_beyond_the_fold():

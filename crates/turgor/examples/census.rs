@@ -140,6 +140,9 @@ fn main() {
         ..SolveOptions::default()
     };
     let (mut ok, mut worst_err, mut worst_defect, mut worst_ratio) = (0, 0.0f64, 0.0f64, 0.0f64);
+    let mut worst_case = String::new();
+    // The same over the estimates above 1e-10 (near the default target 1e-9).
+    let mut worst_ratio_large = 0.0f64;
     let (mut total, mut folds, mut inflated, mut other) = (0, 0, 0, 0);
     let start = std::time::Instant::now();
     for k in 0..samples {
@@ -186,9 +189,22 @@ fn main() {
                     match solve(&cell, &load, &tight) {
                         Ok(t) => {
                             let d = distance(&e, &t);
+                            // Distances within the tight solution's own accuracy (10× its
+                            // estimate, and round-off, 1e-12) are not judged: the reference
+                            // is not more accurate there.
                             let ratio = d / e.error_estimate.max(1e-13);
-                            worst_ratio = worst_ratio.max(ratio);
-                            if ratio > 1.0 && d > 1e-12 {
+                            let judged = d > 1e-12 && d > 10.0 * t.error_estimate;
+                            if judged && e.error_estimate > 1e-10 {
+                                worst_ratio_large = worst_ratio_large.max(ratio);
+                            }
+                            if judged && ratio > worst_ratio {
+                                worst_ratio = ratio;
+                                worst_case = format!(
+                                    "{what}: distance {d:.2e}, estimate {:.2e}",
+                                    e.error_estimate
+                                );
+                            }
+                            if ratio > 1.0 && judged {
                                 println!(
                                     "ESTIMATE: {what}: distance {d:.2e} to the tight solution, \
                                      estimate {:.2e}",
@@ -229,7 +245,8 @@ fn main() {
     if broad {
         println!(
             "not converged: {folds} moment beyond a fold, {inflated} unbounded inflation, {other} \
-             other; worst distance to the tight solution / estimate {worst_ratio:.2}"
+             other; worst distance to the tight solution / estimate {worst_ratio:.2} ({worst_case}); \
+             over estimates > 1e-10: {worst_ratio_large:.2}"
         );
     }
     if moduli {

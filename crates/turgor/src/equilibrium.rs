@@ -4,8 +4,9 @@
 use crate::model::{stretch, CellModel, Forces, N_STATES, PHI, T, W};
 use crate::walls::Cell;
 use serde::Serialize;
-use turgor_bvp::collocation::{hermite, stage_value};
-use turgor_bvp::Solution;
+use turgor_bvp::collocation::hermite;
+use turgor_bvp::mirk6::quintic_hermite;
+use turgor_bvp::{Linearized, Solution, StageScheme, Stages};
 
 /// Scalar outputs of one discrete solution, dimensionless as in [`CellModel`]
 /// (lengths over `L̄`, forces over `Ȳ`).
@@ -25,21 +26,6 @@ pub struct Scalars {
     pub kappa: f64,
 }
 
-/// Midpoint state of interval `i` of the Lobatto IIIA solution (the collocation stage).
-fn midpoint(sol: &Solution, i: usize, out: &mut [f64]) {
-    let n = sol.n;
-    let (a, b, e) = (i * n, (i + 1) * n, (i + 2) * n);
-    let (y, f) = (&sol.y, &sol.f);
-    stage_value(
-        sol.x[i + 1] - sol.x[i],
-        &y[a..b],
-        &y[b..e],
-        &f[a..b],
-        &f[b..e],
-        out,
-    );
-}
-
 fn strain_at(model: &CellModel, forces: &Forces, y: &[f64], walls: &[(usize, f64)]) -> f64 {
     walls
         .iter()
@@ -52,16 +38,41 @@ pub const BOTH_WALLS: &[(usize, f64)] = &[(0, 1.0), (1, 1.0)];
 /// The top wall with weight 2: the two equal halves of a mirror-symmetric solution.
 pub const TOP_WALL_TWICE: &[(usize, f64)] = &[(0, 2.0)];
 
-/// Compute the scalar outputs of a converged solution.
-pub fn scalars(model: &CellModel, sol: &Solution) -> Scalars {
-    scalars_of_walls(model, sol, BOTH_WALLS)
+/// What the scalars of a discrete solution need besides its node values: its scheme, its
+/// stage values and slopes ([`Stages`]) for the area quadrature, and, for the 6th-order
+/// scheme, the second derivatives at the nodes of its quintic interpolant (the 4th-order
+/// scheme's is the cubic Hermite one). All for the full (two-wall) solution.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolutionData {
+    /// The scheme.
+    pub scheme: StageScheme,
+    /// Stages of the solution.
+    pub stages: Stages,
+    /// `y''` at the nodes (node-major), for the quintic interpolant; `None`: cubic.
+    pub second: Option<Vec<f64>>,
 }
 
-/// [`scalars`], with the wall integrals (area) and maxima (strain) taken over `walls`, each
-/// wall's part of the area weighted: [`BOTH_WALLS`], or [`TOP_WALL_TWICE`] for a
-/// mirror-symmetric solution, whose bottom wall is the top wall's mirror image.
-pub fn scalars_of_walls(model: &CellModel, sol: &Solution, walls: &[(usize, f64)]) -> Scalars {
-    use crate::model::wall_rhs;
+impl SolutionData {
+    /// The data of the solution `lin` linearizes, of `problem`.
+    pub fn of<L: Linearized, P: turgor_bvp::BvpProblem>(lin: &L, problem: &P) -> Self {
+        Self {
+            scheme: L::SCHEME,
+            stages: lin.stages().clone(),
+            second: lin.second_derivatives(problem),
+        }
+    }
+}
+
+/// The scalar outputs of a converged discrete solution, with the wall integrals (area) and
+/// maxima (strain) taken over `walls`, each wall's part of the area weighted: [`BOTH_WALLS`],
+/// or [`TOP_WALL_TWICE`] for a mirror-symmetric solution, whose bottom wall is the top wall's
+/// mirror image. `data`: the solution's scheme, stages and second derivatives.
+pub fn scalars_of_walls(
+    model: &CellModel,
+    sol: &Solution,
+    data: &SolutionData,
+    walls: &[(usize, f64)],
+) -> Scalars {
     let p = &sol.p;
     let (w, phi, t) = (p[W], p[PHI], p[T]);
     let forces = model.forces(p);
@@ -69,65 +80,59 @@ pub fn scalars_of_walls(model: &CellModel, sol: &Solution, walls: &[(usize, f64)
     let corner = [-w / 2.0 - t / 2.0 * sp, -w / 2.0 + t / 2.0 * sp];
     let n = N_STATES;
     let nodes = sol.nodes();
-    let mut ym = vec![0.0; n];
-    let mut fm = [0.0; 4];
+    let st = &data.stages;
     // Area by Green's theorem (half cell, counter-clockwise): lateral wall w t cos φ / 2,
-    // bottom wall +∫ X dz, top wall −∫ X dz; Simpson's rule on the collocation stages is the
-    // Lobatto IIIA quadrature, so the area is 4th-order accurate like the states.
-    let mut integral = 0.0;
-    let mut best = (0.0f64, 0usize);
-    for i in 0..nodes {
-        let e = strain_at(model, &forces, sol.node(i), walls);
-        if e > best.0 {
-            best = (e, i);
-        }
-    }
-    // Wall `w`'s part of the integrand, −σ X z' (σ = +1 top, −1 bottom), from its (x, z').
+    // bottom wall +∫ X dz, top wall −∫ X dz, by the scheme's quadrature on its stages (the
+    // integral as an extra state of the scheme: as accurate as the states).
     let part = |w: usize, x: f64, dz: f64| -model.walls[w].sigma * (corner[w] + x) * dz;
+    let mut integral = 0.0;
+    let [bi, bj] = data.scheme.node_weights;
     for i in 0..nodes - 1 {
         let h = sol.x[i + 1] - sol.x[i];
-        midpoint(sol, i, &mut ym);
         for &(w, weight) in walls {
-            let o = 4 * w;
-            wall_rhs(
-                &model.walls[w],
-                model.pressure,
-                forces.t[w],
-                forces.n[w],
-                &ym[o..o + 4],
-                &mut fm,
-            );
-            let (a, b) = (i * n + o, (i + 1) * n + o);
-            let ga = part(w, sol.y[a], sol.f[a + 1]);
-            let gm = part(w, ym[o], fm[1]);
-            let gb = part(w, sol.y[b], sol.f[b + 1]);
-            integral += weight * h / 6.0 * (ga + 4.0 * gm + gb);
-        }
-        let e = strain_at(model, &forces, &ym, walls);
-        if e > best.0 {
-            best = (e, i);
+            let (a, b) = (i * n + 4 * w, (i + 1) * n + 4 * w);
+            let mut sum =
+                bi * part(w, sol.y[a], sol.f[a + 1]) + bj * part(w, sol.y[b], sol.f[b + 1]);
+            for (r, br) in data.scheme.stage_weights.iter().enumerate() {
+                sum += br * part(w, st.y[r][a], st.f[r][a + 1]);
+            }
+            integral += weight * h * sum;
         }
     }
     let area = 2.0 * (w * t * cp / 2.0 + integral);
-    // Polish the maximal strain on the interpolant around the best sample (golden section on
-    // each adjacent interval).
-    let mut strain_max = best.0;
+    // The maximal strain: sampled at the nodes and at the quarter points of the scheme's
+    // interpolant (as accurate as the node values: quintic for the 6th-order scheme, cubic
+    // Hermite for the 4th-order one), then polished around the best sample (golden section on
+    // its interval and the two adjacent ones).
     // The interpolant of the listed walls' states only.
     let used = 4 * (1 + walls.iter().map(|&(w, _)| w).max().unwrap_or(0));
-    let mut v = vec![0.0; used];
-    let mut d = vec![0.0; used];
+    let (mut v, mut d) = (vec![0.0; used], vec![0.0; used]);
+    let mut eval = |i: usize, tt: f64| {
+        match &data.second {
+            Some(ypp) => quintic_hermite(&sol.x, &sol.y, &sol.f, ypp, n, i, tt, &mut v),
+            None => hermite(&sol.x, &sol.y, &sol.f, n, i, tt, &mut v, &mut d),
+        }
+        strain_at(model, &forces, &v, walls)
+    };
+    let mut best = (0.0f64, 0usize);
+    for i in 0..nodes - 1 {
+        for tt in [0.0, 0.25, 0.5, 0.75, 1.0] {
+            let e = eval(i, tt);
+            if e > best.0 {
+                best = (e, i);
+            }
+        }
+    }
+    let mut strain_max = best.0;
     let lo_i = best.1.saturating_sub(1);
     let hi_i = (best.1 + 1).min(nodes - 2);
     for i in lo_i..=hi_i {
-        let mut eval = |tt: f64| {
-            hermite(&sol.x, &sol.y, &sol.f, n, i, tt, &mut v, &mut d);
-            strain_at(model, &forces, &v, walls)
-        };
+        let mut at = |tt: f64| eval(i, tt);
         let g = 0.5 * (5.0f64.sqrt() - 1.0);
         let (mut a, mut b) = (0.0, 1.0);
         let mut c1 = b - g * (b - a);
         let mut c2 = a + g * (b - a);
-        let (mut f1, mut f2) = (eval(c1), eval(c2));
+        let (mut f1, mut f2) = (at(c1), at(c2));
         // 25 steps leave a bracket of 0.618²⁵ ≈ 6e-6 of the interval: the value at the best
         // sample is below the maximum by ~½ε''(6e-6 h)² ≲ 4e-11 × (the strain's variation
         // over the interval), far below any error target.
@@ -137,13 +142,13 @@ pub fn scalars_of_walls(model: &CellModel, sol: &Solution, walls: &[(usize, f64)
                 c2 = c1;
                 f2 = f1;
                 c1 = b - g * (b - a);
-                f1 = eval(c1);
+                f1 = at(c1);
             } else {
                 a = c1;
                 c1 = c2;
                 f1 = f2;
                 c2 = a + g * (b - a);
-                f2 = eval(c2);
+                f2 = at(c2);
             }
         }
         strain_max = strain_max.max(f1).max(f2);

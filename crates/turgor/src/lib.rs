@@ -35,6 +35,6 @@ pub mod walls;
 pub use error::{ConvergenceError, Error, InputError};
 pub use solve::{
     flaccid_response, solve, sweep_pressure_rows, sweep_pressures, Equilibrium, FlaccidResponse,
-    SolveOptions,
+    Order, SolveOptions,
 };
 pub use walls::{Cell, LateralWall, Load, SurfaceWall};

@@ -1,7 +1,9 @@
 //! Solving the cell: continuation in pressure from the flaccid arcs (then in moment), the
 //! bisected-mesh error estimate, and the exact effective bending modulus.
 
-use crate::equilibrium::{scalars_of_walls, shape, Scalars, Shape, BOTH_WALLS, TOP_WALL_TWICE};
+use crate::equilibrium::{
+    scalars_of_walls, shape, Scalars, Shape, SolutionData, BOTH_WALLS, TOP_WALL_TWICE,
+};
 use crate::error::{ConvergenceError, Error, InputError};
 use crate::flaccid::{flaccid_guess, flaccid_state};
 use crate::model::{CellModel, Datum, ModelDerivative, PHI, T, W};
@@ -11,20 +13,22 @@ use crate::symmetric::{
 };
 use crate::walls::{Cell, Load};
 use turgor_bvp::continuation::MAX_PATH_DEFECT;
+use turgor_bvp::mirk6::Linearization6;
 use turgor_bvp::{
-    continuation, solve_fixed_mesh, solve_fixed_mesh_linearized, BvpProblem, ContinuationError,
-    ContinuationOptions, Family, Linearization, Sensitivity, Solution, SolverOptions,
-    StageDerivatives, StepScale,
+    continuation, BvpProblem, ContinuationError, ContinuationOptions, Family, Sensitivity,
+    Solution, SolverOptions, StepScale,
 };
+use turgor_bvp::{Linearization, Linearized, Stages};
 
 /// Options of a solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolveOptions {
-    /// RMS relative residual target of the collocation solution on every interval (the mesh
-    /// the continuation adapts; the reported values come from its bisection(s), refined until
-    /// the error estimate meets `error_tol`). The default, 1e-5, gives outputs with a relative
-    /// error below 1e-9 on the paper's range (see the convergence-study tests); until the
-    /// fourth session it was 1e-7, which meets the same `error_tol` at 1.3–3× the cost.
+    /// RMS relative residual target of the 4th-order collocation solution on every interval
+    /// (the mesh the continuation adapts; the reported values come from it and its
+    /// bisection(s), refined until the error estimate meets `error_tol`). The default, 1e-4,
+    /// with the default 6th-order outputs gives relative errors below 2e-10 on the Fig. 3
+    /// sweep (see the convergence-study tests); it was 1e-7 until the fourth session and 1e-5
+    /// in it (4th-order outputs), which meet the same `error_tol` at 2–5× the cost.
     pub tol: f64,
     /// Node budget of the mesh.
     pub max_nodes: usize,
@@ -33,15 +37,39 @@ pub struct SolveOptions {
     /// Target of the global error estimate: the reported solution's mesh is bisected until the
     /// estimate is below it (or the node budget is reached; the estimate is then reported).
     pub error_tol: f64,
+    /// The order of the discretization the reported values come from.
+    pub order: Order,
 }
+
+/// The order of the discretization of the reported values ([`SolveOptions::order`]). The
+/// continuation and its mesh adaptation always use the 4th-order scheme; the outputs then come
+/// either from it (on the bisected mesh) or from the 6th-order MIRK6 scheme on the same meshes
+/// ([`turgor_bvp::mirk6`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Order {
+    /// 6th order when `error_tol` is below [`SIXTH_ORDER_BELOW`], else 4th: the faster of the
+    /// two at that accuracy on the Fig. 3 sweep (fourth/fifth session measurements).
+    #[default]
+    Auto,
+    /// The 4th-order Lobatto IIIA collocation of the continuation.
+    Fourth,
+    /// MIRK6 (5-stage mono-implicit Runge–Kutta).
+    Sixth,
+}
+
+/// [`Order::Auto`] uses the 6th-order scheme for error targets below this. Measured on the
+/// Fig. 3 sweep (one core): at `error_tol` 1e-7 the 4th-order scheme takes 61 ms, the 6th 73
+/// ms; at 1e-8, 100 ms and 77 ms; at 1e-9, 188 ms and 87 ms.
+pub const SIXTH_ORDER_BELOW: f64 = 3e-8;
 
 impl Default for SolveOptions {
     fn default() -> Self {
         Self {
-            tol: 1e-5,
+            tol: 1e-4,
             max_nodes: 20_000,
             initial_nodes: 21,
             error_tol: 1e-9,
+            order: Order::Auto,
         }
     }
 }
@@ -74,6 +102,15 @@ impl SolveOptions {
             ));
         }
         Ok(())
+    }
+
+    /// Whether the reported values come from the 6th-order scheme.
+    pub fn sixth_order(&self) -> bool {
+        match self.order {
+            Order::Auto => self.error_tol < SIXTH_ORDER_BELOW,
+            Order::Fourth => false,
+            Order::Sixth => true,
+        }
     }
 
     fn solver(&self) -> SolverOptions {
@@ -142,14 +179,17 @@ pub struct Equilibrium {
     /// Lateral-wall tension `T̃` (N/m).
     pub lateral_tension: f64,
     /// Estimated error of the outputs: the largest over `ŵ, t̂, Â, B̂_eff, K̂_2D, Ŷ_eff` (relative) and
-    /// `φ, κ̂_eff, ε_max` (absolute) of `|q_h − q_{h/2}|/5`: three times the Richardson
-    /// estimate `|q_h − q_{h/2}|/15` of the error of the reported (bisected-mesh) values of
-    /// this 4th-order method (a safety factor; see the convergence-study tests).
+    /// `φ, κ̂_eff, ε_max` (absolute) of `3 |q_h − q_{h/2}|/(2^p − 1)`: three times the
+    /// Richardson estimate of the error of the reported (bisected-mesh) values of the order-p
+    /// scheme ([`SolveOptions::order`]: `|Δ|/21` at 6th order, `|Δ|/5` at 4th; the factor 3 is
+    /// a safety factor, see the convergence-study tests).
     pub error_estimate: f64,
     /// Mesh nodes of the reported solution.
     pub nodes: usize,
     model: CellModel,
     solution: Solution,
+    /// Whether `solution` is the 6th-order scheme's (else the 4th-order one's).
+    sixth_order: bool,
     /// RMS residual of the adapted mesh the reported (bisected-mesh) solution came from.
     adapted_residual: f64,
 }
@@ -263,15 +303,20 @@ impl Equilibrium {
 
     /// `dZ/d𝒫` of the reported discrete solution (one factorization and solve).
     fn pressure_sensitivity(&self) -> Result<turgor_bvp::Sensitivity, Error> {
-        let mut lin = Linearization::new(&self.model, &self.solution)
-            .map_err(|cause| singular_state(self.pressure_hat, self.adapted_residual, cause))?;
-        Ok(lin.sensitivity(
-            &self.model,
-            &ModelDerivative {
-                model: self.model,
-                datum: Datum::Pressure,
-            },
-        ))
+        let singular = |cause| singular_state(self.pressure_hat, self.adapted_residual, cause);
+        let d = ModelDerivative {
+            model: self.model,
+            datum: Datum::Pressure,
+        };
+        Ok(if self.sixth_order {
+            Linearization6::new(&self.model, &self.solution)
+                .map_err(singular)?
+                .sensitivity(&self.model, &d)
+        } else {
+            Linearization::new(&self.model, &self.solution)
+                .map_err(singular)?
+                .sensitivity(&self.model, &d)
+        })
     }
 
     /// `dκ_eff/dp` at this state (1/(m·Pa)): an exact derivative of the reported discrete
@@ -351,15 +396,20 @@ trait Discretization {
     fn problem(&self) -> &Self::Problem;
     /// The full (two-wall) solution of one of its solutions.
     fn full_solution(&self, sol: &Solution) -> Solution;
+    /// The full solution's scheme, stages and second derivatives, from a solution's
+    /// linearization.
+    fn full_data<L: Linearized>(&self, lin: &L) -> SolutionData;
     /// The moduli at `μ = 0` of a solution `sol` (its full solution: `full`, of enclosed area
-    /// `area`), with `sol`'s factored Newton matrix.
+    /// `area`, with stages `full_stages`), with `sol`'s factored Newton matrix.
     /// `residual`: the adapted mesh's RMS residual, for error messages.
-    fn moduli(
+    #[allow(clippy::too_many_arguments)]
+    fn moduli<L: Linearized>(
         &self,
         sol: &Solution,
         full: &Solution,
+        full_stages: &Stages,
         area: f64,
-        lin: &mut Linearization,
+        lin: &mut L,
         residual: f64,
     ) -> Result<Moduli, Error>;
 }
@@ -376,32 +426,27 @@ impl Discretization for WholeCell {
     fn full_solution(&self, sol: &Solution) -> Solution {
         sol.clone()
     }
-    fn moduli(
+    fn full_data<L: Linearized>(&self, lin: &L) -> SolutionData {
+        SolutionData::of(lin, &self.0)
+    }
+    fn moduli<L: Linearized>(
         &self,
         sol: &Solution,
         _full: &Solution,
+        full_stages: &Stages,
         area: f64,
-        lin: &mut Linearization,
+        lin: &mut L,
         _residual: f64,
     ) -> Result<Moduli, Error> {
         let model = &self.0;
-        let mut sens = |datum| {
-            lin.sensitivity(
-                model,
-                &ModelDerivative {
-                    model: *model,
-                    datum,
-                },
-            )
-        };
-        let dm = sens(Datum::Moment);
-        let dt = sens(Datum::Tension);
-        let pressure = ModelDerivative {
+        let derivative = |datum| ModelDerivative {
             model: *model,
-            datum: Datum::Pressure,
+            datum,
         };
-        let (dp, stages) = lin.sensitivity_with_stages(model, &pressure);
-        let da_dp = area_rate(model, sol, &dp, &stages, lin.stages(), Self::WALLS);
+        let dm = lin.sensitivity(model, &derivative(Datum::Moment));
+        let dt = lin.sensitivity(model, &derivative(Datum::Tension));
+        let (dp, stages) = lin.sensitivity_with_stages(model, &derivative(Datum::Pressure));
+        let da_dp = area_rate::<L>(model, sol, &dp, &stages, full_stages, Self::WALLS);
         Ok(Moduli::new(
             area,
             kappa_rate(&sol.p, &dm.dp),
@@ -426,12 +471,20 @@ impl Discretization for MirroredCell {
     fn full_solution(&self, sol: &Solution) -> Solution {
         mirror(sol)
     }
-    fn moduli(
+    fn full_data<L: Linearized>(&self, lin: &L) -> SolutionData {
+        SolutionData {
+            scheme: L::SCHEME,
+            stages: mirror_stages(lin.stages()),
+            second: lin.second_derivatives(&self.0).map(|v| reflect(&v)),
+        }
+    }
+    fn moduli<L: Linearized>(
         &self,
         sol: &Solution,
         full: &Solution,
+        full_stages: &Stages,
         area: f64,
-        lin: &mut Linearization,
+        lin: &mut L,
         residual: f64,
     ) -> Result<Moduli, Error> {
         let half = &self.0;
@@ -443,13 +496,11 @@ impl Discretization for MirroredCell {
         let (dp, stages) = (mirror_sensitivity(&dp), mirror_stages(&stages));
         let dt = mirror_sensitivity(&lin.sensitivity(half, &datum(Datum::Tension)));
         // The moment response is antisymmetric: only φ moves at first order (δw = δt = 0).
-        let dphi = MomentResponse::new(half, sol)
-            .dphi_dmu()
+        let dphi = MomentResponse::new(half, sol, lin.stages(), &L::SCHEME)
+            .dphi_dmu::<L>()
             .map_err(|cause| singular_state(half.full.pressure, residual, cause))?;
         let dkappa = kappa_rate(&full.p, &[0.0, dphi, 0.0]);
-        let (ymid, fmid) = lin.stages();
-        let (ymid, fmid) = (reflect(ymid), reflect(fmid));
-        let da_dp = area_rate(&half.full, full, &dp, &stages, (&ymid, &fmid), Self::WALLS);
+        let da_dp = area_rate::<L>(&half.full, full, &dp, &stages, full_stages, Self::WALLS);
         Ok(Moduli::new(area, dkappa, da_dp, full.p[W], dt.dp[W]))
     }
 }
@@ -493,21 +544,21 @@ impl Moduli {
     }
 }
 
-/// `dA/dp` along the exact solution derivative `d = dZ/dp`: the area functional (the Lobatto
-/// quadrature of [`scalars`]: `A = 2[w t cos φ/2 + Σ h/6 (g_i + 4 g_m + g_{i+1})]`,
-/// `g = X₋ z₋' − X₊ z₊'`) differentiated exactly by the chain rule, through the nodal slopes
-/// and the midpoint stages `y_m = (y_i + y_{i+1})/2 − h/8 (f_{i+1} − f_i)` (their derivatives
-/// are `stages`). `ymid`, `fmid`: the stages of `sol` and `f` there.
+/// `dA/dp` along the exact solution derivative `d = dZ/dp`: the area functional (the
+/// quadrature of [`scalars_of_walls`] by the scheme of `L`: `A = 2[w t cos φ/2 + Σ h Σ b g]`,
+/// `g = X₋ z₋' − X₊ z₊'` over the nodes and stages) differentiated exactly by the chain rule,
+/// through the nodal slopes and the stages (their derivatives are `d_stages`; the values
+/// `stages`).
 ///
 /// `walls` lists the walls whose part of `g` is integrated, with a weight: both with weight 1,
 /// or, for a mirror-symmetric solution and perturbation (whose two parts are equal), the top
 /// wall with weight 2.
-fn area_rate(
+fn area_rate<L: Linearized>(
     model: &CellModel,
     sol: &Solution,
     d: &Sensitivity,
-    stages: &StageDerivatives,
-    (ymid, fmid): (&[f64], &[f64]),
+    d_stages: &Stages,
+    stages: &Stages,
     walls: &[(usize, f64)],
 ) -> f64 {
     let n = sol.n;
@@ -519,6 +570,7 @@ fn area_rate(
         -dw / 2.0 - dt / 2.0 * sp - t / 2.0 * cp * dphi,
         -dw / 2.0 + dt / 2.0 * sp + t / 2.0 * cp * dphi,
     ];
+    let [bi, bj] = L::SCHEME.node_weights;
     let mut integral = 0.0;
     for &(wall, weight) in walls {
         let o = 4 * wall;
@@ -531,10 +583,19 @@ fn area_rate(
         };
         for i in 0..sol.nodes() - 1 {
             let h = sol.x[i + 1] - sol.x[i];
-            let gi = dg(&sol.y, &sol.f, &d.dy, &stages.df, i);
-            let gm = dg(ymid, fmid, &stages.dymid, &stages.dfmid, i);
-            let gj = dg(&sol.y, &sol.f, &d.dy, &stages.df, i + 1);
-            integral += weight * h / 6.0 * (gi + 4.0 * gm + gj);
+            let node = |j| dg(&sol.y, &sol.f, &d.dy, &d_stages.f_nodes, j);
+            let mut sum = bi * node(i) + bj * node(i + 1);
+            for (r, br) in L::SCHEME.stage_weights.iter().enumerate() {
+                sum += br
+                    * dg(
+                        &stages.y[r],
+                        &stages.f[r],
+                        &d_stages.y[r],
+                        &d_stages.f[r],
+                        i,
+                    );
+            }
+            integral += weight * h * sum;
         }
     }
     2.0 * ((dw * t * cp + w * dt * cp - w * t * sp * dphi) / 2.0 + integral)
@@ -551,8 +612,10 @@ fn rel(a: f64, b: f64) -> f64 {
 }
 
 /// Build the outputs from the adapted solution `coarse` (and its factored Newton matrix, if at
-/// hand): re-solve on the bisected mesh, report the bisected-mesh values with the Richardson
-/// error estimate.
+/// hand), with the scheme [`SolveOptions::order`] chooses: 4th order, the reported values
+/// those of the bisected mesh; 6th order, the MIRK6 solutions on the adapted and the bisected
+/// mesh (Newton from the 4th-order solution), reported the bisected one's. The error estimate
+/// is Richardson's from the two; the mesh is bisected again until it meets `error_tol`.
 fn evaluate<D: Discretization>(
     cell: &Cell,
     model: &CellModel,
@@ -561,7 +624,6 @@ fn evaluate<D: Discretization>(
     coarse_lin: Option<&mut Linearization>,
     opts: &SolveOptions,
 ) -> Result<Equilibrium, Error> {
-    // The adapted mesh's residual: the bisected-mesh re-solves do not evaluate theirs.
     let residual = coarse.max_residual;
     let fail = |cause: turgor_bvp::BvpError| {
         Error::Convergence(ConvergenceError {
@@ -571,35 +633,67 @@ fn evaluate<D: Discretization>(
             attempted: model.pressure,
             step: 0.0,
             residual,
-            cause: format!("the bisected-mesh re-solve failed: {cause}"),
+            cause: format!("the re-solve for the error estimate failed: {cause}"),
             suggestion: "tighten --tol so that the adapted mesh resolves the solution".into(),
         })
     };
-    // Scalars and (at μ = 0) the moduli of one discrete solution.
-    let measure = |sol: &Solution,
-                   lin: Option<&mut Linearization>|
-     -> Result<(Scalars, Option<Moduli>), Error> {
-        let full = disc.full_solution(sol);
-        let sc = scalars_of_walls(model, &full, D::WALLS);
-        let m = if model.moment == 0.0 {
-            Some(match lin {
-                Some(lin) => disc.moduli(sol, &full, sc.area, lin, residual)?,
-                None => disc.moduli(
-                    sol,
-                    &full,
-                    sc.area,
-                    &mut Linearization::new(disc.problem(), sol).map_err(fail)?,
+    if opts.sixth_order() {
+        let (sol, mut lin) =
+            Linearization6::solve_fixed_mesh(disc.problem(), coarse.clone(), &opts.solver())
+                .map_err(fail)?;
+        evaluate_with(cell, model, disc, sol, &mut lin, residual, opts, fail)
+    } else {
+        match coarse_lin {
+            Some(lin) => {
+                evaluate_with(cell, model, disc, coarse.clone(), lin, residual, opts, fail)
+            }
+            None => {
+                let mut lin = Linearization::new(disc.problem(), coarse).map_err(fail)?;
+                evaluate_with(
+                    cell,
+                    model,
+                    disc,
+                    coarse.clone(),
+                    &mut lin,
                     residual,
-                )?,
-            })
-        } else {
-            None
+                    opts,
+                    fail,
+                )
+            }
+        }
+    }
+}
+
+/// [`evaluate`] with the scheme `L`, from the solution `coarse` of that scheme on the adapted
+/// mesh and its linearization. `residual`: the adapted mesh's RMS residual, for messages;
+/// `fail`: the error of a failed re-solve.
+#[allow(clippy::too_many_arguments)]
+fn evaluate_with<D: Discretization, L: Linearized>(
+    cell: &Cell,
+    model: &CellModel,
+    disc: &D,
+    coarse: Solution,
+    coarse_lin: &mut L,
+    residual: f64,
+    opts: &SolveOptions,
+    fail: impl Fn(turgor_bvp::BvpError) -> Error,
+) -> Result<Equilibrium, Error> {
+    // The scalars and (at μ = 0) the moduli of one discrete solution.
+    let measure =
+        |sol: Solution, lin: &mut L| -> Result<(Solution, Scalars, Option<Moduli>), Error> {
+            let full = disc.full_solution(&sol);
+            let data = disc.full_data(lin);
+            let sc = scalars_of_walls(model, &full, &data, D::WALLS);
+            let m = if model.moment == 0.0 {
+                Some(disc.moduli(&sol, &full, &data.stages, sc.area, lin, residual)?)
+            } else {
+                None
+            };
+            Ok((sol, sc, m))
         };
-        Ok((sc, m))
-    };
     let a = model.lateral_length;
-    let difference = |(sc, mc): &(Scalars, Option<Moduli>),
-                      (sf, mf): &(Scalars, Option<Moduli>)| {
+    let difference = |(_, sc, mc): &(Solution, Scalars, Option<Moduli>),
+                      (_, sf, mf): &(Solution, Scalars, Option<Moduli>)| {
         let mut err = [
             rel(sc.w, sf.w),
             rel(sc.t, sf.t),
@@ -618,34 +712,25 @@ fn evaluate<D: Discretization>(
         }
         err
     };
-    // Bisect until the Richardson estimate meets `error_tol` (the residual-controlled mesh
-    // usually does at once; coarse meshes of nearly flat cells may need one more bisection).
-    // The bisected-mesh error of a 4th-order method is ≈ |Δ|/15; convergence studies show that
-    // can be up to 1.7× optimistic on coarse, pre-asymptotic meshes, so the reported estimate
-    // carries a safety factor of 3: |Δ|/5.
-    let mut coarse_sol = coarse.clone();
-    let mut coarse_out = measure(&coarse_sol, coarse_lin)?;
-    let (fine, fine_out, error_estimate) = loop {
-        let guess = coarse_sol.resample(coarse_sol.bisected_mesh());
-        // The moduli (μ = 0 only) need the factored Newton matrix at the solution.
-        let (fine, fine_out) = if model.moment == 0.0 {
-            let (fine, mut lin) =
-                solve_fixed_mesh_linearized(disc.problem(), guess, &opts.solver()).map_err(fail)?;
-            let out = measure(&fine, Some(&mut lin))?;
-            (fine, out)
-        } else {
-            let fine = solve_fixed_mesh(disc.problem(), guess, &opts.solver()).map_err(fail)?;
-            let out = measure(&fine, None)?;
-            (fine, out)
-        };
-        let estimate = difference(&coarse_out, &fine_out) / 5.0;
-        if estimate <= opts.error_tol || 2 * fine.nodes() > opts.max_nodes {
-            break (fine, fine_out, estimate);
+    // Bisect until the estimate meets `error_tol` (the residual-controlled mesh usually does
+    // at once; coarse meshes of nearly flat cells may need one more bisection). The
+    // bisected-mesh error of an order-p method is ≈ |Δ|/(2^p − 1); convergence studies show
+    // that can be up to 1.7× optimistic on coarse, pre-asymptotic meshes, so the reported
+    // estimate carries a safety factor of 3: |Δ|/5 at 4th order, |Δ|/21 at 6th.
+    let divisor = ((1u32 << L::SCHEME.order) - 1) as f64 / 3.0;
+    let mut coarse_out = measure(coarse, coarse_lin)?;
+    let (fine_out, error_estimate) = loop {
+        let guess = coarse_out.0.resample(coarse_out.0.bisected_mesh());
+        let (fine, mut lin) =
+            L::solve_fixed_mesh(disc.problem(), guess, &opts.solver()).map_err(&fail)?;
+        let fine_out = measure(fine, &mut lin)?;
+        let estimate = difference(&coarse_out, &fine_out) / divisor;
+        if estimate <= opts.error_tol || 2 * fine_out.0.nodes() > opts.max_nodes {
+            break (fine_out, estimate);
         }
-        coarse_sol = fine;
         coarse_out = fine_out;
     };
-    let (sf, mf) = fine_out;
+    let (fine, sf, mf) = fine_out;
     let fine = disc.full_solution(&fine);
 
     let lref = cell.mean_length();
@@ -690,6 +775,7 @@ fn evaluate<D: Discretization>(
         nodes: fine.nodes(),
         model: *model,
         solution: fine,
+        sixth_order: L::SCHEME.order == 6,
     };
     let finite = out
         .record()
@@ -1061,7 +1147,6 @@ pub fn flaccid_response(cell: &Cell, opts: &SolveOptions) -> Result<FlaccidRespo
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::equilibrium::scalars;
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 
     fn rel(a: f64, b: f64) -> f64 {
@@ -1135,40 +1220,57 @@ mod tests {
         }
     }
 
+    /// The moduli the whole cell's linearization (scheme `L`) gives at a reported solution.
+    fn whole_cell_moduli<L: Linearized>(eq: &Equilibrium) -> Moduli {
+        let model = eq.model;
+        // Newton from the reported solution on its mesh: converged at once.
+        let (sol, mut lin) =
+            L::solve_fixed_mesh(&model, eq.solution.clone(), &SolverOptions::default()).unwrap();
+        let data = SolutionData::of(&lin, &model);
+        let area = scalars_of_walls(&model, &sol, &data, BOTH_WALLS).area;
+        WholeCell(model)
+            .moduli(&sol, &sol, &data.stages, area, &mut lin, 0.0)
+            .unwrap()
+    }
+
     #[test]
     fn moment_response_is_the_exact_discrete_derivative() {
         // B_eff from the antisymmetric top-wall problem equals B_eff from the whole cell's
-        // linearization at the same (mirrored) discrete solution, to round-off.
-        for (a, b, theta, p) in [
-            (0.5, 1e-4, FRAC_PI_4, 0.1),
-            (1.0, 1e-6, 0.3, 1e-3),
-            (0.5, 1e-4, FRAC_PI_2, 0.0),
-        ] {
-            let cell = Cell::symmetric(a, b, theta).unwrap();
-            let eq = solve(
-                &cell,
-                &Load {
-                    pressure: p,
-                    moment: 0.0,
-                },
-                &SolveOptions::default(),
-            )
-            .unwrap();
-            let model = eq.model;
-            let mut lin = Linearization::new(&model, &eq.solution).unwrap();
-            let area = scalars(&model, &eq.solution).area;
-            let whole = WholeCell(model)
-                .moduli(&eq.solution, &eq.solution, area, &mut lin, 0.0)
+        // linearization at the same (mirrored) discrete solution, to round-off, for both
+        // schemes.
+        for order in [Order::Fourth, Order::Sixth] {
+            for (a, b, theta, p) in [
+                (0.5, 1e-4, FRAC_PI_4, 0.1),
+                (1.0, 1e-6, 0.3, 1e-3),
+                (0.5, 1e-4, FRAC_PI_2, 0.0),
+            ] {
+                let cell = Cell::symmetric(a, b, theta).unwrap();
+                let eq = solve(
+                    &cell,
+                    &Load {
+                        pressure: p,
+                        moment: 0.0,
+                    },
+                    &SolveOptions {
+                        order,
+                        ..SolveOptions::default()
+                    },
+                )
                 .unwrap();
-            assert!(
-                rel(
-                    eq.b_eff.unwrap()
-                        / (cell.mean_stretching_modulus() * cell.mean_length().powi(2)),
-                    whole.b
-                ) < 1e-10
-            );
-            assert!(rel(eq.k2d_hat.unwrap(), whole.k2d) < 1e-10);
-            assert!(rel(eq.y_eff_hat.unwrap(), whole.y_eff) < 1e-10);
+                assert_eq!(eq.sixth_order, order == Order::Sixth);
+                let whole = if eq.sixth_order {
+                    whole_cell_moduli::<Linearization6>(&eq)
+                } else {
+                    whole_cell_moduli::<Linearization>(&eq)
+                };
+                let b_scale = cell.mean_stretching_modulus() * cell.mean_length().powi(2);
+                assert!(
+                    rel(eq.b_eff.unwrap() / b_scale, whole.b) < 1e-10,
+                    "{order:?}"
+                );
+                assert!(rel(eq.k2d_hat.unwrap(), whole.k2d) < 1e-10, "{order:?}");
+                assert!(rel(eq.y_eff_hat.unwrap(), whole.y_eff) < 1e-10, "{order:?}");
+            }
         }
     }
 

@@ -14,18 +14,17 @@
 //! antisymmetric, `δy₋ = −(reflection of δy₊)`, `δw = δt = 0`, and leaves a linear BVP for
 //! the top wall's `δy` and `δφ` alone, [`MomentResponse`] (rows: the linearised top-wall
 //! equations, `δx = δz = 0`, `δθ = δφ` at the clamp, `δθ = 0`, `δx = (t/2) δφ` at the
-//! midpoint; the lateral Hooke row is identically satisfied at `φ = μ = 0`). Lobatto IIIA
-//! collocation of this linearised BVP on the same mesh, with the base state taken from the
-//! discrete solution at the nodes and the interval midpoints, is the linearisation of the
-//! discrete equations, so `dφ/dμ` — and `B_eff` — is the full model's exact discrete
+//! midpoint; the lateral Hooke row is identically satisfied at `φ = μ = 0`). Collocation
+//! of this linearised BVP on the same mesh by the same scheme (Lobatto IIIA or MIRK6), with
+//! the base state taken from the discrete solution at the nodes and its stages, is the
+//! linearisation of the discrete equations, so `dφ/dμ` — and `B_eff` — is the full model's exact discrete
 //! derivative (checked against the full model's linearization in the tests).
 
 use crate::model::{
     datum_derivative, wall_data_derivative, wall_jacobian, wall_rhs, CellModel, Datum, Forces, PHI,
     T, W,
 };
-use turgor_bvp::collocation::stage_value;
-use turgor_bvp::{BvpProblem, DataDerivative, Solution, StageDerivatives};
+use turgor_bvp::{BvpProblem, DataDerivative, Linearized, Solution, StageScheme, Stages};
 
 /// Index of `w` in the half model's parameters `[w, t]`.
 const HW: usize = 0;
@@ -206,58 +205,70 @@ pub fn mirror_sensitivity(d: &turgor_bvp::Sensitivity) -> turgor_bvp::Sensitivit
     }
 }
 
-/// The slope and stage derivatives of a symmetric half-model sensitivity, for the full model.
-pub fn mirror_stages(d: &StageDerivatives) -> StageDerivatives {
-    StageDerivatives {
-        df: reflect(&d.df),
-        dymid: reflect(&d.dymid),
-        dfmid: reflect(&d.dfmid),
+/// The slopes and stages (or their derivatives along a symmetric half-model sensitivity) of
+/// a half-model solution, for the full model.
+pub fn mirror_stages(d: &Stages) -> Stages {
+    Stages {
+        f_nodes: reflect(&d.f_nodes),
+        y: d.y.iter().map(|v| reflect(v)).collect(),
+        f: d.f.iter().map(|v| reflect(v)).collect(),
     }
 }
 
 /// The antisymmetric response of a symmetric state to a moment: the linear BVP for the top
 /// wall's `δy = dy₊/dμ` and `δφ = dφ/dμ` (module documentation), as the homogeneous problem
-/// (this `BvpProblem`) plus the moment's forcing. Solved on the base solution's mesh, it gives
-/// the full model's exact discrete `dφ/dμ`.
+/// (this `BvpProblem`) plus the moment's forcing. Solved on the base solution's mesh by the
+/// base's scheme, with the base taken at the scheme's points (nodes and stages), it gives the
+/// full model's exact discrete `dφ/dμ`.
 pub struct MomentResponse<'a> {
     full: CellModel,
     base: &'a Solution,
     /// The forces (and their derivatives) at the base parameters.
     forces: Forces,
-    /// The linearisation at the collocation points: node `i` at `2i`, the midpoint of
-    /// interval `i` at `2i + 1`.
-    table: Vec<Linearised>,
+    /// The linearisation at the base's collocation points, by ascending `s`: the nodes and,
+    /// on every interval, the scheme's stage points with the stage values.
+    table: Vec<(f64, Linearised)>,
 }
 
 /// `(J, ∂f/∂φ, ∂f/∂μ)` of the top wall at one base point.
 type Linearised = ([f64; 16], [f64; 4], [f64; 4]);
 
 impl<'a> MomentResponse<'a> {
-    /// The response about the half-model solution `base` of `model`.
-    pub fn new(model: &HalfCellModel, base: &'a Solution) -> Self {
+    /// The response about the half-model solution `base` of `model`, with its stages
+    /// `stages` of the scheme `scheme`.
+    pub fn new(
+        model: &HalfCellModel,
+        base: &'a Solution,
+        stages: &Stages,
+        scheme: &StageScheme,
+    ) -> Self {
         let mut r = Self {
             full: model.full,
             base,
             forces: model.full.forces(&HalfCellModel::full_params(&base.p)),
-            table: Vec::with_capacity(2 * base.nodes()),
+            table: Vec::with_capacity((1 + scheme.abscissae.len()) * base.nodes()),
         };
-        let (x, y, f) = (&base.x, &base.y, &base.f);
-        let mut ym = [0.0; 4];
+        let x = &base.x;
+        // The stages in the order of their abscissae.
+        let mut order: Vec<usize> = (0..scheme.abscissae.len()).collect();
+        order.sort_by(|&a, &b| scheme.abscissae[a].total_cmp(&scheme.abscissae[b]));
         for i in 0..base.nodes() {
-            r.table.push(r.linearise(&y[4 * i..4 * i + 4]));
+            r.table.push((x[i], r.linearise(&base.y[4 * i..4 * i + 4])));
             if i + 1 < base.nodes() {
-                // The Lobatto IIIA stage value at the midpoint (collocation::residual).
-                let (a, b, e) = (4 * i, 4 * (i + 1), 4 * (i + 2));
-                let h = x[i + 1] - x[i];
-                stage_value(h, &y[a..b], &y[b..e], &f[a..b], &f[b..e], &mut ym);
-                r.table.push(r.linearise(&ym));
+                for &st in &order {
+                    // The abscissa exactly as the schemes' residuals compute it.
+                    let s = x[i] + scheme.abscissae[st] * (x[i + 1] - x[i]);
+                    r.table
+                        .push((s, r.linearise(&stages.y[st][4 * i..4 * i + 4])));
+                }
             }
         }
         r
     }
 
-    /// `dφ/dμ` (dimensionless: per unit `μ/(Ȳ L̄)`), solving the linear BVP on the base mesh.
-    pub fn dphi_dmu(&self) -> Result<f64, turgor_bvp::BvpError> {
+    /// `dφ/dμ` (dimensionless: per unit `μ/(Ȳ L̄)`), solving the linear BVP on the base mesh
+    /// with the scheme `L` (the base's).
+    pub fn dphi_dmu<L: Linearized>(&self) -> Result<f64, turgor_bvp::BvpError> {
         // The BVP is linear, `F(Z) = J Z + μ ∂F/∂μ` with this problem's (homogeneous) `J`:
         // its solution at unit moment is the sensitivity `−J⁻¹ ∂F/∂μ` about `Z = 0`, one
         // factorization and one solve on the base mesh (no Newton iteration, no residual
@@ -265,47 +276,32 @@ impl<'a> MomentResponse<'a> {
         // defined).
         let nodes = self.base.nodes();
         let zero = Solution::guess(self.base.x.clone(), vec![0.0; 4 * nodes], vec![0.0], 4)?;
-        let mut lin = turgor_bvp::Linearization::of_linear_problem(self, &zero)?;
+        let mut lin = L::of_linear_problem(self, &zero)?;
         Ok(lin.sensitivity(self, &MomentForcing(self)).dp[0])
     }
 
     /// `(J, ∂f/∂φ, ∂f/∂μ)` at `s`: from the table at the collocation points, else at the base
-    /// solution's cubic Hermite interpolant (which equals the stage values there).
+    /// solution's cubic Hermite interpolant.
     fn linearisation(&self, s: f64) -> Linearised {
-        let x = &self.base.x;
-        let i = x.partition_point(|v| *v < s);
-        if i < x.len() && x[i] == s {
-            return self.table[2 * i];
+        let k = self.table.partition_point(|(t, _)| *t < s);
+        match self.table.get(k) {
+            Some((t, l)) if *t == s => *l,
+            _ => self.linearise(&self.base.eval(s)),
         }
-        if i > 0 && i < x.len() && x[i - 1] + 0.5 * (x[i] - x[i - 1]) == s {
-            return self.table[2 * i - 1];
-        }
-        let yb = self.base.eval(s);
-        self.linearise(&yb)
     }
 
     /// The linearisations at ascending points `s` (as the collocation asks for them): the
     /// table is walked once instead of searched per point; points off the table (or out of
     /// order) fall back to [`Self::linearisation`].
     fn linearisations<'s>(&'s self, s: &'s [f64]) -> impl Iterator<Item = Linearised> + 's {
-        let x = &self.base.x;
-        let at = move |k: usize| {
-            let i = k / 2;
-            if k.is_multiple_of(2) {
-                x[i]
-            } else {
-                x[i] + 0.5 * (x[i + 1] - x[i])
-            }
-        };
         let mut k = 0;
         s.iter().map(move |&sj| {
-            while k < self.table.len() && at(k) < sj {
+            while k < self.table.len() && self.table[k].0 < sj {
                 k += 1;
             }
-            if k < self.table.len() && at(k) == sj {
-                self.table[k]
-            } else {
-                self.linearisation(sj)
+            match self.table.get(k) {
+                Some((t, l)) if *t == sj => *l,
+                _ => self.linearisation(sj),
             }
         })
     }
@@ -446,14 +442,15 @@ mod tests {
 
     #[test]
     fn batched_moment_response_equals_pointwise() {
-        // The batch walks the table (nodes and midpoints); points between them and points out
-        // of order must give what the per-point search gives.
+        // The batch walks the table (nodes and stage points); points between them and points
+        // out of order must give what the per-point search gives.
         let h = model();
         let x: Vec<f64> = (0..6).map(|i| (i as f64 / 5.0).powf(1.3)).collect();
         let y: Vec<f64> = (0..24).map(|k| 0.01 * (k as f64).sin()).collect();
         let mut base = Solution::guess(x.clone(), y, vec![0.8, 0.55], 4).unwrap();
         h.rhs_batch(&x, &base.y.clone(), &base.p.clone(), &mut base.f);
-        let r = MomentResponse::new(&h, &base);
+        let lin = turgor_bvp::mirk6::Linearization6::new(&h, &base).unwrap();
+        let r = MomentResponse::new(&h, &base, lin.stages(), &turgor_bvp::MIRK6);
         let mut s: Vec<f64> = Vec::new();
         for i in 0..5 {
             s.extend([

@@ -592,3 +592,75 @@ fn a_moment_past_the_fold_stops_at_the_fold() {
         eq.w_hat
     );
 }
+
+/// The two discretizations of the reported values (4th-order Lobatto IIIA, 6th-order MIRK6)
+/// agree within their claimed errors, on symmetric and asymmetric cells, with and without a
+/// moment; and the automatic choice follows the error target.
+#[test]
+fn both_orders_agree_within_their_estimates() {
+    use turgor::Order;
+    let opts = |order| SolveOptions {
+        order,
+        ..SolveOptions::default()
+    };
+    assert!(opts(Order::Auto).sixth_order());
+    assert!(!SolveOptions {
+        error_tol: 1e-7,
+        ..opts(Order::Auto)
+    }
+    .sixth_order());
+    assert!(!opts(Order::Fourth).sixth_order() && opts(Order::Sixth).sixth_order());
+    let wall = |youngs_modulus, thickness, length, clamp_angle| SurfaceWall {
+        youngs_modulus,
+        thickness,
+        length,
+        clamp_angle,
+    };
+    let asymmetric = Cell::new(
+        wall(1.0, 0.1, 1.0, 0.4),
+        wall(1.5, 0.08, 1.2, 0.9),
+        LateralWall {
+            youngs_modulus: 1.0,
+            thickness: 0.1,
+            length: 0.6,
+        },
+    )
+    .unwrap();
+    let cases = [
+        (Cell::symmetric(0.5, 1e-4, FRAC_PI_4).unwrap(), 0.1, 0.0),
+        (Cell::symmetric(1.0, 1e-7, 0.3).unwrap(), 0.5, 0.0),
+        (Cell::symmetric(0.5, 1e-4, FRAC_PI_4).unwrap(), 0.1, -0.02),
+        (asymmetric, 0.005, 0.0),
+        (asymmetric, 0.005, 1e-4),
+    ];
+    for (cell, p, moment) in cases {
+        let load = Load {
+            pressure: p,
+            moment,
+        };
+        let four = solve(&cell, &load, &opts(Order::Fourth)).unwrap();
+        let six = solve(&cell, &load, &opts(Order::Sixth)).unwrap();
+        let claim = four.error_estimate + six.error_estimate;
+        let opt = |a: Option<f64>, b: Option<f64>| a.zip(b).map_or(0.0, |(a, b)| rel(a, b));
+        let distance = [
+            rel(four.w_hat, six.w_hat),
+            rel(four.t_hat, six.t_hat),
+            rel(four.area_hat, six.area_hat),
+            (four.phi - six.phi).abs(),
+            (four.strain_max - six.strain_max).abs(),
+            opt(four.b_eff, six.b_eff),
+            opt(four.k2d, six.k2d),
+            opt(four.y_eff, six.y_eff),
+        ]
+        .into_iter()
+        .fold(0.0, f64::max);
+        assert!(
+            distance <= claim.max(1e-12),
+            "p {p} μ {moment}: distance {distance:e}, claims {:e} + {:e}",
+            four.error_estimate,
+            six.error_estimate
+        );
+        // At the same claimed error the 6th-order outputs need fewer nodes.
+        assert!(six.nodes < four.nodes, "{} vs {}", six.nodes, four.nodes);
+    }
+}

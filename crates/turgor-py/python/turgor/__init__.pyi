@@ -172,23 +172,27 @@ def solve(
     pressure: float,
     moment: float = 0.0,
     *,
-    tol: float = 1e-5,
+    tol: float = 1e-4,
     max_nodes: int = 20000,
     error_tol: float = 1e-9,
+    order: int | None = None,
 ) -> Equilibrium:
     """Solve one equilibrium at pressure (Pa; 𝒫 for Cell.symmetric) and moment (N per unit
     depth). `error_tol` is the target of the reported error estimate (the mesh is bisected
-    until it is met); `tol=1e-4, error_tol=3e-7` is 2-4x faster with errors still below 3e-7.
-    Raises ValueError for bad input and ConvergenceError if the load is not reached."""
+    until it is met); `error_tol=3e-7` is 1.5-2x faster with errors still below 3e-7.
+    `order`: 6 (MIRK6) or 4 (Lobatto IIIA) for the reported values; None: 6 when
+    error_tol < 3e-8. Raises ValueError for bad input and ConvergenceError if the load is
+    not reached."""
 
 def sweep(
     cell: Cell,
     pressures: Sequence[float] | npt.NDArray[np.float64],
     moment: float = 0.0,
     *,
-    tol: float = 1e-5,
+    tol: float = 1e-4,
     max_nodes: int = 20000,
     error_tol: float = 1e-9,
+    order: int | None = None,
 ) -> dict[str, npt.NDArray[np.float64] | list[str]]:
     """Solve at each (non-decreasing) pressure along one continuation path, GIL released.
     Returns float64 arrays keyed like the CLI's CSV columns, and `status`: "ok" per row, or
