@@ -10,7 +10,6 @@ use turgor_bench::*;
 fn main() {
     let opts = match std::env::args().nth(1).as_deref() {
         Some("default") => default_options(),
-        Some("floor") => turgor::SolveOptions { tol: 1e-2, ..matched_options() },
         _ => matched_options(),
     };
     println!("{} states", fig3_sweep(&opts));

@@ -26,6 +26,7 @@
 use crate::abd::{AbdLu, AbdMatrix};
 use crate::collocation::{Dynamic, Fixed, Shape};
 use crate::error::BvpError;
+use crate::pool;
 use crate::problem::{BvpProblem, DataDerivative};
 use crate::solver::{Sensitivity, Solution, SolverOptions};
 use crate::stages::{Linearized, StageScheme, Stages};
@@ -110,7 +111,46 @@ pub struct Workspace {
     jp_stage: [Vec<f64>; 3],
 }
 
+impl Drop for Workspace {
+    fn drop(&mut self) {
+        let st = &mut self.stages;
+        for v in self
+            .xs
+            .iter_mut()
+            .chain(&mut self.jy_stage)
+            .chain(&mut self.jp_stage)
+        {
+            pool::give(v);
+        }
+        for v in st.y.iter_mut().chain(&mut st.f) {
+            pool::give(v);
+        }
+        for v in [&mut st.f_nodes, &mut self.jy_node, &mut self.jp_node] {
+            pool::give(v);
+        }
+    }
+}
+
 impl Workspace {
+    /// Size the stage buffers for `nodes` nodes and `n` states and set the stage abscissae
+    /// (entries otherwise stale: every user writes them).
+    fn prepare(&mut self, x: &[f64], n: usize) {
+        let nodes = x.len();
+        let intervals = nodes - 1;
+        let st = &mut self.stages;
+        pool::resize(&mut st.f_nodes, nodes * n);
+        st.y.resize_with(3, Vec::new);
+        st.f.resize_with(3, Vec::new);
+        for r in 0..3 {
+            pool::resize(&mut self.xs[r], intervals);
+            pool::resize(&mut st.y[r], intervals * n);
+            pool::resize(&mut st.f[r], intervals * n);
+            for i in 0..intervals {
+                self.xs[r][i] = x[i] + ABSCISSAE[r] * (x[i + 1] - x[i]);
+            }
+        }
+    }
+
     /// The node slopes, stage values and stage slopes of the last [`residual`].
     pub fn stages(&self) -> &Stages {
         &self.stages
@@ -137,18 +177,8 @@ pub fn residual<P: BvpProblem + ?Sized>(
     let na = problem.n_left();
     let nodes = x.len();
     let intervals = nodes - 1;
-    ws.stages.f_nodes.resize(nodes * n, 0.0);
+    ws.prepare(x, n);
     problem.rhs_batch(x, y, p, &mut ws.stages.f_nodes);
-    ws.stages.y.resize(3, Vec::new());
-    ws.stages.f.resize(3, Vec::new());
-    for r in 0..3 {
-        ws.xs[r].resize(intervals, 0.0);
-        ws.stages.y[r].resize(intervals * n, 0.0);
-        ws.stages.f[r].resize(intervals * n, 0.0);
-        for i in 0..intervals {
-            ws.xs[r][i] = x[i] + ABSCISSAE[r] * (x[i + 1] - x[i]);
-        }
-    }
     let st = &mut ws.stages;
     let f = &st.f_nodes;
     for which in 0..2 {
@@ -360,9 +390,10 @@ fn fill_jacobians<P: BvpProblem + ?Sized>(
 ) {
     let (n, k) = (problem.n_states(), problem.n_params());
     let nodes = x.len();
+    // The Jacobians must arrive zeroed.
     let zeroed = |v: &mut Vec<f64>, len: usize| {
-        v.clear();
-        v.resize(len, 0.0);
+        pool::resize(v, len);
+        v.fill(0.0);
     };
     zeroed(&mut ws.jy_node, nodes * n * n);
     zeroed(&mut ws.jp_node, nodes * n * k);
@@ -393,14 +424,14 @@ fn mat_vec_add(j: &[f64], v: &[f64], out: &mut [f64]) {
     }
 }
 
-/// The derivative of the slopes and stages along a direction `(dy, dp)` (`None`: zero) and a
-/// datum's direct forcing (`∂f/∂q` at the nodes, `fq_nodes`, and at the stages, `fq_stages`,
-/// consumed): the scheme's stage formulas applied to the linearized equations. `ws` from
-/// [`jacobian`] at the point.
+/// The derivative of the slopes and stages along a direction `(dy, dp)` and a datum's direct
+/// forcing (`∂f/∂q` at the nodes, `fq_nodes`, and at the stages, `fq_stages`, consumed): the
+/// scheme's stage formulas applied to the linearized equations. `ws` from [`jacobian`] at the
+/// point.
 fn tangent_stages(
     x: &[f64],
     (n, k): (usize, usize),
-    dir: Option<(&[f64], &[f64])>,
+    (dy, dp): (&[f64], &[f64]),
     fq_nodes: Vec<f64>,
     fq_stages: Vec<Vec<f64>>,
     ws: &Workspace,
@@ -411,18 +442,14 @@ fn tangent_stages(
         y: vec![vec![0.0; (nodes - 1) * n]; 3],
         f: fq_stages,
     };
-    let zero = vec![0.0; if dir.is_none() { nodes * n } else { 0 }];
-    let (dy, dp) = dir.unwrap_or((&zero, &[]));
-    if dir.is_some() {
-        for i in 0..nodes {
-            let (a, b) = (i * n, (i + 1) * n);
-            mat_vec_add(&ws.jy_node[a * n..b * n], &dy[a..b], &mut out.f_nodes[a..b]);
-            mat_vec_add(
-                &ws.jp_node[i * n * k..(i + 1) * n * k],
-                dp,
-                &mut out.f_nodes[a..b],
-            );
-        }
+    for i in 0..nodes {
+        let (a, b) = (i * n, (i + 1) * n);
+        mat_vec_add(&ws.jy_node[a * n..b * n], &dy[a..b], &mut out.f_nodes[a..b]);
+        mat_vec_add(
+            &ws.jp_node[i * n * k..(i + 1) * n * k],
+            dp,
+            &mut out.f_nodes[a..b],
+        );
     }
     let df = &out.f_nodes;
     for i in 0..nodes - 1 {
@@ -459,9 +486,7 @@ fn tangent_stages(
                 &mut tail[0][a..b]
             };
             mat_vec_add(&ws.jy_stage[r][a * n..b * n], &out.y[r][a..b], fr);
-            if !dp.is_empty() {
-                mat_vec_add(&ws.jp_stage[r][i * n * k..(i + 1) * n * k], dp, fr);
-            }
+            mat_vec_add(&ws.jp_stage[r][i * n * k..(i + 1) * n * k], dp, fr);
         }
     }
     out
@@ -530,24 +555,33 @@ impl Linearization6 {
         let na = problem.n_left();
         let nodes = self.x.len();
         let (fq, fq_stages) = self.forcing(n, d);
-        // −∂F/∂q: the residual's derivative at fixed (y, p), negated.
-        let direct = tangent_stages(
-            &self.x,
-            (n, k),
-            None,
-            fq.clone(),
-            fq_stages.clone(),
-            &self.ws,
-        );
+        // −∂F/∂q: the residual's derivative at fixed (y, p), negated — the stage formulas
+        // applied to the forcing alone (dY₁ = h(9/64 fq_i − 3/64 fq_j), dF₁ = J₁ dY₁ + fq₁, …).
         let mut rhs = vec![0.0; nodes * m];
         d.bc_left_dq(&self.y[..n], &self.p, &mut rhs[..na]);
         rhs[..na].iter_mut().for_each(|v| *v = -*v);
+        let zero = vec![0.0; 2 * n];
+        let mut scratch = vec![0.0; 6 * n];
         for i in 0..nodes - 1 {
-            let (a, h) = (i * n, self.x[i + 1] - self.x[i]);
-            let f = &direct.f;
+            let (a, b, e) = (i * n, (i + 1) * n, (i + 2) * n);
+            let h = self.x[i + 1] - self.x[i];
+            let (dys, dfs) = scratch.split_at_mut(3 * n);
+            let (fi, fj) = (&fq[a..b], &fq[b..e]);
+            for r in 0..3 {
+                let (done, rest) = dfs.split_at_mut(r * n);
+                let (dy, df) = (&mut dys[r * n..(r + 1) * n], &mut rest[..n]);
+                if r < 2 {
+                    outer_stage(r, h, &zero[..n], &zero[n..], fi, fj, dy);
+                } else {
+                    let (f1, f2) = (&done[..n], &done[n..2 * n]);
+                    middle_stage(h, &zero[..n], &zero[n..], fi, fj, f1, f2, dy);
+                }
+                df.copy_from_slice(&fq_stages[r][a..b]);
+                mat_vec_add(&self.ws.jy_stage[r][a * n..b * n], dy, df);
+            }
             for c in 0..n {
-                let (fi, fj) = (direct.f_nodes[a + c], direct.f_nodes[a + n + c]);
-                rhs[na + i * m + c] = quadrature(h, fi, fj, f[0][a + c], f[1][a + c], f[2][a + c]);
+                rhs[na + i * m + c] =
+                    quadrature(h, fi[c], fj[c], dfs[c], dfs[n + c], dfs[2 * n + c]);
             }
         }
         let off = na + (nodes - 1) * m;
@@ -580,14 +614,7 @@ impl Linearization6 {
     ) -> (Sensitivity, Stages) {
         let (sens, (fq, fq_stages)) = self.solve(problem, d);
         let dims = (problem.n_states(), problem.n_params());
-        let stages = tangent_stages(
-            &self.x,
-            dims,
-            Some((&sens.dy, &sens.dp)),
-            fq,
-            fq_stages,
-            &self.ws,
-        );
+        let stages = tangent_stages(&self.x, dims, (&sens.dy, &sens.dp), fq, fq_stages, &self.ws);
         (sens, stages)
     }
 
@@ -624,7 +651,17 @@ impl Linearized for Linearization6 {
         problem: &P,
         zero: &Solution,
     ) -> Result<Self, BvpError> {
-        Linearization6::new(problem, zero)
+        // At Z = 0 of a linear homogeneous problem the slopes and stages are zero: `f` is not
+        // evaluated (as `collocation::zero_state`).
+        debug_assert!(zero.y.iter().chain(&zero.p).all(|v| *v == 0.0));
+        let mut ws = Workspace::default();
+        ws.prepare(&zero.x, problem.n_states());
+        let st = &mut ws.stages;
+        st.f_nodes.fill(0.0);
+        for v in st.y.iter_mut().chain(&mut st.f) {
+            v.fill(0.0);
+        }
+        Linearization6::at(problem, zero, ws)
     }
     fn stages(&self) -> &Stages {
         Linearization6::stages(self)

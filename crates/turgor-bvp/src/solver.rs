@@ -656,8 +656,9 @@ pub struct Linearization {
     p: Vec<f64>,
     ws: Workspace,
     lu: AbdLu,
-    /// The solution's node slopes and midpoint stages.
-    stages: Stages,
+    /// The solution's node slopes and midpoint stages (copied from `ws` when first asked for:
+    /// the continuation's linearizations never are).
+    stages: std::cell::OnceCell<Stages>,
 }
 
 impl Linearization {
@@ -692,18 +693,13 @@ impl Linearization {
         mut ws: Workspace,
     ) -> Result<Self, BvpError> {
         let lu = collocation::jacobian(problem, &sol.x, &sol.y, &sol.p, &mut ws).factor()?;
-        let stages = Stages {
-            f_nodes: ws.f.clone(),
-            y: vec![ws.ymid.clone()],
-            f: vec![ws.fmid.clone()],
-        };
         Ok(Self {
             x: sol.x.clone(),
             y: sol.y.clone(),
             p: sol.p.clone(),
             ws,
             lu,
-            stages,
+            stages: std::cell::OnceCell::new(),
         })
     }
 
@@ -756,7 +752,11 @@ impl Linearization {
     /// The node slopes, the midpoint stage values `y_m` and `f` there, of the solution this
     /// linearization was built at.
     pub fn stages(&self) -> &Stages {
-        &self.stages
+        self.stages.get_or_init(|| Stages {
+            f_nodes: self.ws.f.clone(),
+            y: vec![self.ws.ymid.clone()],
+            f: vec![self.ws.fmid.clone()],
+        })
     }
 }
 

@@ -100,7 +100,7 @@ pub fn scalars_of_walls(
         }
     }
     let area = 2.0 * (w * t * cp / 2.0 + integral);
-    // The maximal strain: sampled at the nodes and at the quarter points of the scheme's
+    // The maximal strain: sampled at the nodes and the interval midpoints of the scheme's
     // interpolant (as accurate as the node values: quintic for the 6th-order scheme, cubic
     // Hermite for the 4th-order one), then polished around the best sample (golden section on
     // its interval and the two adjacent ones).
@@ -116,7 +116,12 @@ pub fn scalars_of_walls(
     };
     let mut best = (0.0f64, 0usize);
     for i in 0..nodes - 1 {
-        for tt in [0.0, 0.25, 0.5, 0.75, 1.0] {
+        let samples: &[f64] = if i + 2 == nodes {
+            &[0.0, 0.5, 1.0]
+        } else {
+            &[0.0, 0.5]
+        };
+        for &tt in samples {
             let e = eval(i, tt);
             if e > best.0 {
                 best = (e, i);
