@@ -5,7 +5,7 @@ use turgor::paper::{log_space, FIGURE_THETAS};
 use turgor::{solve, sweep_pressures, Cell, Equilibrium, Load, SolveOptions};
 use turgor_bvp::{continuation, ContinuationOptions, Family, Solution, StepScale};
 
-/// The settings of turgor's default output: residual tolerance 1e-5, claimed error ≤ 1e-9.
+/// The settings of turgor's default output: residual tolerance 1e-4, claimed error ≤ 1e-9 (6th order).
 pub fn default_options() -> SolveOptions {
     SolveOptions::default()
 }
