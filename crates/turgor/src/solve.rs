@@ -634,7 +634,13 @@ fn evaluate<D: Discretization>(
             step: 0.0,
             residual,
             cause: format!("the re-solve for the error estimate failed: {cause}"),
-            suggestion: "tighten --tol so that the adapted mesh resolves the solution".into(),
+            suggestion: if opts.sixth_order() {
+                "tighten --tol so that the adapted mesh resolves the solution, or use the \
+                 4th-order outputs (--order 4)"
+                    .into()
+            } else {
+                "tighten --tol so that the adapted mesh resolves the solution".into()
+            },
         })
     };
     if opts.sixth_order() {

@@ -442,13 +442,13 @@ fn corners_of_the_parameter_box_converge() {
 /// much tighter solution never exceeds the claimed error.
 #[test]
 fn error_estimate_bounds_the_actual_error() {
+    use turgor::Order;
     let pressures: Vec<f64> = (0..7).map(|i| 10f64.powf(-6.0 + i as f64)).collect();
-    let run = |theta: f64, tol: f64| {
+    let run = |theta: f64, opts: SolveOptions| {
         let mut rows = vec![];
         let opts = SolveOptions {
-            tol,
             max_nodes: 200_000,
-            ..SolveOptions::default()
+            ..opts
         };
         sweep_pressures(
             &Cell::symmetric(0.5, 1e-4, theta).unwrap(),
@@ -463,9 +463,24 @@ fn error_estimate_bounds_the_actual_error() {
         .unwrap();
         rows
     };
+    let with = |tol, error_tol, order| SolveOptions {
+        tol,
+        error_tol,
+        order,
+        ..SolveOptions::default()
+    };
+    // The default target (the estimates are then far below it), and a loose one where the
+    // first bisection already meets it, for both orders.
+    let settings = [
+        with(1e-4, 1e-9, Order::Auto),
+        with(1e-5, 1e-9, Order::Auto),
+        with(1e-3, 1e-6, Order::Fourth),
+        with(1e-3, 1e-6, Order::Sixth),
+    ];
     for theta in [FRAC_PI_2, FRAC_PI_4, 0.0] {
-        for tol in [1e-4, 1e-5] {
-            for (x, y) in run(theta, tol).iter().zip(run(theta, 1e-9)) {
+        let reference = run(theta, with(1e-9, 1e-12, Order::Sixth));
+        for opts in settings {
+            for (x, y) in run(theta, opts).iter().zip(&reference) {
                 let actual = [
                     rel(x.w_hat, y.w_hat),
                     rel(x.t_hat, y.t_hat),
@@ -478,10 +493,11 @@ fn error_estimate_bounds_the_actual_error() {
                 .fold(0.0, f64::max);
                 assert!(
                     actual <= x.error_estimate + 1e-13,
-                    "Θ={theta} 𝒫={} tol={tol}: actual {actual:e} > estimate {:e}",
+                    "Θ={theta} 𝒫={} {opts:?}: actual {actual:e} > estimate {:e}",
                     x.pressure_hat,
                     x.error_estimate
                 );
+                assert!(x.error_estimate <= opts.error_tol, "{opts:?}");
             }
         }
     }
