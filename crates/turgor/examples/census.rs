@@ -1,5 +1,6 @@
 //! Success-rate census over random cells (run with
-//! `cargo run --release -p turgor --example census [samples] [--broad] [--only K]`).
+//! `cargo run --release -p turgor --example census [samples] [--broad] [--moduli] [--cross]
+//! [--only K]`).
 //!
 //! * Default: the parameter box of the core issue — symmetric and asymmetric cells at random
 //!   `(𝒜, ℬ, Θ, 𝒫)` and wall ratios, no moment; prints failures and the success rate.
@@ -11,6 +12,8 @@
 //!   properties of the model (no equilibrium on the branch beyond them), not solver failures.
 //! * `--moduli` (with `--broad`): also compares B_eff and K_2D of every converged cell without
 //!   a moment with central differences of solves (in the moment, and in the pressure).
+//! * `--cross`: also solves every converged cell with 4th-order outputs (`Order::Fourth`) and
+//!   checks that the two orders agree within their estimates.
 use std::f64::consts::FRAC_PI_2;
 use turgor::{solve, Cell, Equilibrium, Error, Load, SolveOptions};
 
@@ -121,6 +124,10 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let broad = args.iter().any(|a| a == "--broad");
     let moduli = args.iter().any(|a| a == "--moduli");
+    // `--cross`: also solve every cell with the other order's outputs (4th order at the same
+    // target) and check that the two agree within their estimates.
+    let cross = args.iter().any(|a| a == "--cross");
+    let mut worst_cross = 0.0f64;
     let (mut worst_b, mut worst_k) = (0.0f64, 0.0f64);
     let flag = |name: &str| {
         args.iter()
@@ -185,6 +192,29 @@ fn main() {
                         None => println!("MODULI {what}: a neighbouring solve failed"),
                     }
                 }
+                if cross {
+                    let fourth = SolveOptions {
+                        order: turgor::Order::Fourth,
+                        ..opts
+                    };
+                    match solve(&cell, &load, &fourth) {
+                        Ok(f) => {
+                            let d = distance(&e, &f);
+                            let ratio = d / (e.error_estimate + f.error_estimate).max(1e-13);
+                            if d > 1e-12 {
+                                worst_cross = worst_cross.max(ratio);
+                            }
+                            if ratio > 1.0 && d > 1e-12 {
+                                println!(
+                                    "ORDERS: {what}: 6th and 4th order {d:.2e} apart, estimates \
+                                     {:.2e} and {:.2e}",
+                                    e.error_estimate, f.error_estimate
+                                );
+                            }
+                        }
+                        Err(err) => println!("4TH ORDER FAILED: {what}: {err}"),
+                    }
+                }
                 if broad {
                     match solve(&cell, &load, &tight) {
                         Ok(t) => {
@@ -242,6 +272,11 @@ fn main() {
         100.0 * ok as f64 / total as f64,
         start.elapsed().as_secs_f64()
     );
+    if cross {
+        println!(
+            "6th- vs 4th-order outputs: worst distance / sum of the estimates {worst_cross:.2}"
+        );
+    }
     if broad {
         println!(
             "not converged: {folds} moment beyond a fold, {inflated} unbounded inflation, {other} \
