@@ -889,6 +889,45 @@ mod tests {
         assert!(worst < 1e-8, "{worst}");
     }
 
+    /// `y' = cos s`, `y(0) = 0`: a non-autonomous problem, for `∂f/∂s` by differences.
+    struct Cosine;
+    impl BvpProblem for Cosine {
+        fn n_states(&self) -> usize {
+            1
+        }
+        fn n_params(&self) -> usize {
+            0
+        }
+        fn n_left(&self) -> usize {
+            1
+        }
+        fn rhs(&self, s: f64, _y: &[f64], _p: &[f64], f: &mut [f64]) {
+            f[0] = s.cos();
+        }
+        fn rhs_jacobian(&self, _s: f64, _y: &[f64], _p: &[f64], _j: &mut [f64], _jp: &mut [f64]) {}
+        fn bc_left(&self, ya: &[f64], _p: &[f64], g: &mut [f64]) {
+            g[0] = ya[0];
+        }
+        fn bc_left_jacobian(&self, _ya: &[f64], _p: &[f64], gy: &mut [f64], _gp: &mut [f64]) {
+            gy[0] = 1.0;
+        }
+        fn bc_right(&self, _yb: &[f64], _p: &[f64], _g: &mut [f64]) {}
+        fn bc_right_jacobian(&self, _yb: &[f64], _p: &[f64], _gy: &mut [f64], _gp: &mut [f64]) {}
+    }
+
+    /// Second derivatives include `∂f/∂s` (the trait's central differences by default).
+    #[test]
+    fn second_derivatives_of_a_non_autonomous_problem() {
+        let x = uniform(6);
+        let guess =
+            Solution::guess(x.clone(), x.iter().map(|s| s.sin()).collect(), vec![], 1).unwrap();
+        let (_, lin) = solve6(&Cosine, guess);
+        let ypp = lin.second_derivatives(&Cosine);
+        for (s, v) in x.iter().zip(&ypp) {
+            assert!((v + s.sin()).abs() < 1e-9, "{s}: {v}");
+        }
+    }
+
     /// The quintic Hermite interpolant of a MIRK6 solution is 6th-order accurate between nodes.
     #[test]
     fn quintic_interpolant_is_sixth_order() {

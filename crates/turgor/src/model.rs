@@ -375,6 +375,11 @@ impl BvpProblem for CellModel {
         self.rhs_batch(&[s], y, p, f);
     }
 
+    /// The walls' equations do not involve the arclength explicitly.
+    fn rhs_ds(&self, _s: f64, _y: &[f64], _p: &[f64], out: &mut [f64]) {
+        out.fill(0.0);
+    }
+
     /// The loads depend on the parameters only: computed once per batch.
     fn rhs_batch(&self, _s: &[f64], y: &[f64], p: &[f64], f: &mut [f64]) {
         let (t, n) = self.loads(p);

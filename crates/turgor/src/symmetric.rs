@@ -79,6 +79,11 @@ impl BvpProblem for HalfCellModel {
     }
 
     /// The loads depend on the parameters only: computed once per batch.
+    /// The wall's equations do not involve the arclength explicitly.
+    fn rhs_ds(&self, _s: f64, _y: &[f64], _p: &[f64], out: &mut [f64]) {
+        out.fill(0.0);
+    }
+
     fn rhs_batch(&self, _s: &[f64], y: &[f64], p: &[f64], f: &mut [f64]) {
         let (t, n) = self.full.loads(&Self::full_params(p));
         for (y, f) in y.chunks_exact(4).zip(f.chunks_exact_mut(4)) {
