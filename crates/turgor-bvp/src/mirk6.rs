@@ -20,7 +20,7 @@
 //! derivatives of the discrete solution, and a functional integrated as an extra state
 //! (`a' = g(s, y)`: `Σ h Σ b_r g(Y_r)`, [`WEIGHTS`]) is 6th-order accurate too.
 //!
-//! The solver uses it to finish a solution found on a mesh adapted with the 4th-order
+//! turgor uses it to finish a solution found on a mesh adapted with the 4th-order
 //! scheme: [`solve_fixed_mesh_linearized`] starts Newton from that solution.
 
 use crate::abd::{AbdLu, AbdMatrix};
