@@ -182,30 +182,7 @@ pub fn jacobian<P: BvpProblem + ?Sized>(
         _ => AbdMatrix::uninit(m, na, nodes),
     };
 
-    // Boundary rows (in the scratch buffer, which has room for m × m entries).
-    {
-        let (gy, rest) = ws.tmp.split_at_mut(m * n);
-        let gp = &mut rest[..m * k];
-        let (gy, gp) = (&mut gy[..na * n], &mut gp[..na * k]);
-        gy.fill(0.0);
-        gp.fill(0.0);
-        problem.bc_left_jacobian(&y[..n], p, gy, gp);
-        for r in 0..na {
-            a.top[r * m..r * m + n].copy_from_slice(&gy[r * n..(r + 1) * n]);
-            a.top[r * m + n..(r + 1) * m].copy_from_slice(&gp[r * k..(r + 1) * k]);
-        }
-        let nb = m - na;
-        let (gy, rest) = ws.tmp.split_at_mut(m * n);
-        let gp = &mut rest[..m * k];
-        let (gy, gp) = (&mut gy[..nb * n], &mut gp[..nb * k]);
-        gy.fill(0.0);
-        gp.fill(0.0);
-        problem.bc_right_jacobian(&y[(nodes - 1) * n..], p, gy, gp);
-        for r in 0..nb {
-            a.bot[r * m..r * m + n].copy_from_slice(&gy[r * n..(r + 1) * n]);
-            a.bot[r * m + n..(r + 1) * m].copy_from_slice(&gp[r * k..(r + 1) * k]);
-        }
-    }
+    boundary_rows(problem, y, p, &mut ws.tmp, &mut a);
 
     ws.jy_node.fill(0.0);
     ws.jp_node.fill(0.0);
@@ -219,6 +196,38 @@ pub fn jacobian<P: BvpProblem + ?Sized>(
         _ => interval_blocks(Dynamic { n, k }, x, ws, &mut a),
     }
     a
+}
+
+/// The boundary rows of a Newton matrix (any scheme's: they do not depend on it), with
+/// `scratch` (room for `(n + k)²` entries) for the problem's Jacobians.
+pub(crate) fn boundary_rows<P: BvpProblem + ?Sized>(
+    problem: &P,
+    y: &[f64],
+    p: &[f64],
+    scratch: &mut [f64],
+    a: &mut AbdMatrix,
+) {
+    let (n, k) = (problem.n_states(), problem.n_params());
+    let m = n + k;
+    let na = problem.n_left();
+    let nodes = y.len() / n;
+    for (rows, at_left) in [(na, true), (m - na, false)] {
+        let (gy, rest) = scratch.split_at_mut(m * n);
+        let (gy, gp) = (&mut gy[..rows * n], &mut rest[..rows * k]);
+        gy.fill(0.0);
+        gp.fill(0.0);
+        let target = if at_left {
+            problem.bc_left_jacobian(&y[..n], p, gy, gp);
+            &mut a.top
+        } else {
+            problem.bc_right_jacobian(&y[(nodes - 1) * n..], p, gy, gp);
+            &mut a.bot
+        };
+        for r in 0..rows {
+            target[r * m..r * m + n].copy_from_slice(&gy[r * n..(r + 1) * n]);
+            target[r * m + n..(r + 1) * m].copy_from_slice(&gp[r * k..(r + 1) * k]);
+        }
+    }
 }
 
 /// The state and parameter counts of a kernel: known at compile time for the shapes turgor

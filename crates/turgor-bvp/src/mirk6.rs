@@ -24,7 +24,7 @@
 //! scheme: [`solve_fixed_mesh_linearized`] starts Newton from that solution.
 
 use crate::abd::{AbdLu, AbdMatrix};
-use crate::collocation::{Dynamic, Fixed, Shape};
+use crate::collocation::{boundary_rows, Dynamic, Fixed, Shape};
 use crate::error::BvpError;
 use crate::pool;
 use crate::problem::{BvpProblem, DataDerivative};
@@ -254,28 +254,8 @@ pub fn jacobian<P: BvpProblem + ?Sized>(
     let nodes = x.len();
     // Every entry is written below (the buffers are pooled).
     let mut a = AbdMatrix::uninit(m, na, nodes);
-    // Boundary rows.
-    {
-        let nb = m - na;
-        let (mut gy, mut gp) = (vec![0.0; na.max(nb) * n], vec![0.0; na.max(nb) * k]);
-        problem.bc_left_jacobian(&y[..n], p, &mut gy[..na * n], &mut gp[..na * k]);
-        for r in 0..na {
-            a.top[r * m..r * m + n].copy_from_slice(&gy[r * n..(r + 1) * n]);
-            a.top[r * m + n..(r + 1) * m].copy_from_slice(&gp[r * k..(r + 1) * k]);
-        }
-        gy.fill(0.0);
-        gp.fill(0.0);
-        problem.bc_right_jacobian(
-            &y[(nodes - 1) * n..],
-            p,
-            &mut gy[..nb * n],
-            &mut gp[..nb * k],
-        );
-        for r in 0..nb {
-            a.bot[r * m..r * m + n].copy_from_slice(&gy[r * n..(r + 1) * n]);
-            a.bot[r * m + n..(r + 1) * m].copy_from_slice(&gp[r * k..(r + 1) * k]);
-        }
-    }
+    let mut scratch = vec![0.0; m * m];
+    boundary_rows(problem, y, p, &mut scratch, &mut a);
     fill_jacobians(problem, x, y, p, ws);
     match (n, k) {
         (4, 2) => interval_blocks(Fixed::<4, 2>, x, ws, &mut a),
