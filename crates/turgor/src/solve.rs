@@ -26,7 +26,7 @@ pub struct SolveOptions {
     /// RMS relative residual target of the 4th-order collocation solution on every interval
     /// (the mesh the continuation adapts; the reported values come from it and its
     /// bisection(s), refined until the error estimate meets `error_tol`). The default, 1e-4,
-    /// with the default 6th-order outputs gives relative errors below 2e-10 on the Fig. 3
+    /// with the default 6th-order outputs gives relative errors below 4e-10 on the Fig. 3
     /// sweep (see the convergence-study tests); it was 1e-7 until the fourth session and 1e-5
     /// in it (4th-order outputs), which meet the same `error_tol` at 2–5× the cost.
     pub tol: f64,
