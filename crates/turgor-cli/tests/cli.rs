@@ -435,11 +435,16 @@ fn ctrl_c_leaves_a_valid_file_of_the_rows_done() {
     let path = dir.path().join("long.csv");
     let child = Command::new(env!("CARGO_BIN_EXE_turgor"))
         .args([
+            // Long enough (5 × 4000 stiff states at a tight target, ~10 s) to be interrupted
+            // after 1.5 s on any machine (400 default states finished in 1.5 s once the
+            // 6th-order outputs made them faster).
             "sweep",
             "--bending",
             "1e-7",
             "--points",
-            "400",
+            "4000",
+            "--error-tol",
+            "1e-11",
             "--threads",
             "1",
             "--out",
@@ -466,7 +471,7 @@ fn ctrl_c_leaves_a_valid_file_of_the_rows_done() {
     let mut rd = csv::Reader::from_reader(text.as_bytes());
     let rows: Vec<csv::StringRecord> = rd.records().map(|r| r.unwrap()).collect();
     assert!(
-        rows.len() > 1 && rows.len() < 5 * 400,
+        rows.len() > 1 && rows.len() < 5 * 4000,
         "{} rows",
         rows.len()
     );

@@ -176,7 +176,10 @@ def test_gil_is_released_during_sweeps():
     pressures = np.logspace(-6, 0, 31)
 
     def run():
-        turgor.sweep(cell, pressures)
+        # ~0.1 s of work (a sweep at a tight target, five times): thread start-up and the
+        # machine's noise stay small against it.
+        for _ in range(5):
+            turgor.sweep(cell, pressures, error_tol=1e-11)
 
     best = math.inf
     for _ in range(3):
