@@ -141,12 +141,12 @@ impl Workspace {
         pool::resize(&mut st.f_nodes, nodes * n);
         st.y.resize_with(3, Vec::new);
         st.f.resize_with(3, Vec::new);
-        for r in 0..3 {
-            pool::resize(&mut self.xs[r], intervals);
+        for (r, (xs, c)) in self.xs.iter_mut().zip(ABSCISSAE).enumerate() {
+            pool::resize(xs, intervals);
             pool::resize(&mut st.y[r], intervals * n);
             pool::resize(&mut st.f[r], intervals * n);
-            for i in 0..intervals {
-                self.xs[r][i] = x[i] + ABSCISSAE[r] * (x[i + 1] - x[i]);
+            for (xi, w) in xs.iter_mut().zip(x.windows(2)) {
+                *xi = w[0] + c * (w[1] - w[0]);
             }
         }
     }
