@@ -51,6 +51,14 @@ const _: () = assert!(
         && WEIGHTS.1[2] == crate::stages::MIRK6.stage_weights[2]
 );
 
+/// Stage `r`'s coefficients `(a, b, c, d)`: `Y_r = a y_i + b y_{i+1} + h (c f_i + d f_{i+1})`
+/// (+ `2h/3 (F₁ − F₂)` for `Y₃`), so `S_r = [a I + h c J_i, b I + h d J_{i+1}, …]`.
+const STAGE_COEFFICIENTS: [(f64, f64, f64, f64); 3] = [
+    (27.0 / 32.0, 5.0 / 32.0, 9.0 / 64.0, -3.0 / 64.0),
+    (5.0 / 32.0, 27.0 / 32.0, 3.0 / 64.0, -9.0 / 64.0),
+    (0.5, 0.5, -5.0 / 24.0, 5.0 / 24.0),
+];
+
 /// Stage `Y₁` (`which = 0`) or `Y₂` (`which = 1`) from the interval's node values and slopes.
 #[inline]
 fn outer_stage(
@@ -62,11 +70,7 @@ fn outer_stage(
     fj: &[f64],
     out: &mut [f64],
 ) {
-    let (a, b, c, d) = if which == 0 {
-        (27.0 / 32.0, 5.0 / 32.0, 9.0 / 64.0, -3.0 / 64.0)
-    } else {
-        (5.0 / 32.0, 27.0 / 32.0, 3.0 / 64.0, -9.0 / 64.0)
-    };
+    let (a, b, c, d) = STAGE_COEFFICIENTS[which];
     for (k, o) in out.iter_mut().enumerate() {
         *o = a * yi[k] + b * yj[k] + h * (c * fi[k] + d * fj[k]);
     }
@@ -85,16 +89,17 @@ fn middle_stage(
     f2: &[f64],
     out: &mut [f64],
 ) {
+    let (a, b, c, d) = STAGE_COEFFICIENTS[2];
     for (k, o) in out.iter_mut().enumerate() {
-        *o = 0.5 * (yi[k] + yj[k])
-            + h * (5.0 / 24.0 * (fj[k] - fi[k]) + 2.0 / 3.0 * (f1[k] - f2[k]));
+        *o = a * yi[k] + b * yj[k] + h * (c * fi[k] + d * fj[k] + 2.0 / 3.0 * (f1[k] - f2[k]));
     }
 }
 
 /// `h Σ b f` over the interval: the quadrature of the slopes.
 #[inline]
 fn quadrature(h: f64, fi: f64, fj: f64, f1: f64, f2: f64, f3: f64) -> f64 {
-    h * (7.0 / 90.0 * (fi + fj) + 16.0 / 45.0 * (f1 + f2) + 2.0 / 15.0 * f3)
+    let ([wi, wj], [w1, w2, w3]) = WEIGHTS;
+    h * (wi * fi + wj * fj + w1 * f1 + w2 * f2 + w3 * f3)
 }
 
 /// Scratch and evaluations of one point `(y, p)` on one mesh.
@@ -265,13 +270,6 @@ pub fn jacobian<P: BvpProblem + ?Sized>(
     }
     a
 }
-
-/// Stage `r`'s coefficients `(a, b, c, d)` in `S_r = [a I + h c J_i, b I + h d J_{i+1}, …]`.
-const STAGE_COEFFICIENTS: [(f64, f64, f64, f64); 3] = [
-    (27.0 / 32.0, 5.0 / 32.0, 9.0 / 64.0, -3.0 / 64.0),
-    (5.0 / 32.0, 27.0 / 32.0, 3.0 / 64.0, -9.0 / 64.0),
-    (0.5, 0.5, -5.0 / 24.0, 5.0 / 24.0),
-];
 
 /// The interval blocks of [`jacobian`] (one body, compiled for the shapes turgor uses).
 #[inline(always)]
