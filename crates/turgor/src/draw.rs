@@ -307,6 +307,42 @@ fn cell_lines(c: &crate::walls::Cell) -> Vec<String> {
     ]
 }
 
+/// Write the scale bar at the bottom left of a plot `frame = (width, pad, plot height)` drawn
+/// at `scale` pixels per `L̄`: the largest of `L̄`, `L̄/2`, `L̄/4`, `L̄/10`, … that fits beside
+/// its label; `lref` is `L̄` in metres (1 for a dimensionless drawing); `note` is appended to
+/// the label (dimensionless, physical).
+fn scale_bar(s: &mut String, frame: (f64, f64, f64), scale: f64, lref: f64, note: (&str, &str)) {
+    let (width, pad, plot_h) = frame;
+    let room = width - 2.0 * pad - 90.0;
+    let bar = [1.0, 0.5, 0.25, 0.1, 0.05, 0.025, 0.01]
+        .into_iter()
+        .find(|b| b * scale <= room)
+        .unwrap_or(0.01);
+    let by = plot_h - pad - 6.0;
+    let fraction = if bar == 1.0 {
+        String::new()
+    } else {
+        format!("{bar} ")
+    };
+    let label = if (lref - 1.0).abs() < 1e-12 {
+        format!("{fraction}L̄{}", note.0)
+    } else {
+        format!("{fraction}L̄ = {}{}", length(bar * lref), note.1)
+    };
+    let _ = writeln!(
+        s,
+        r##"<g class="scalebar" stroke="#333" stroke-width="1.5"><line x1="{x1}" y1="{y}" x2="{x2}" y2="{y}"/><line x1="{x1}" y1="{ya}" x2="{x1}" y2="{yb}"/><line x1="{x2}" y1="{ya}" x2="{x2}" y2="{yb}"/></g><text x="{tx}" y="{ty}" fill="#333">{label}</text>"##,
+        x1 = px(pad),
+        x2 = px(pad + bar * scale),
+        y = px(by),
+        ya = px(by - 4.0),
+        yb = px(by + 4.0),
+        tx = px(pad + bar * scale + 6.0),
+        ty = px(by + 4.5),
+        label = escape(&label)
+    );
+}
+
 /// A number for SVG coordinates (2 decimals of a pixel).
 fn px(v: f64) -> String {
     let r = (v * 100.0).round() / 100.0;
@@ -510,35 +546,7 @@ pub fn svg_of(eq: &Equilibrium, shape: &Shape, warnings: &[Warning], opts: &Draw
         px(x0 + 4.0),
         px(z0)
     );
-    // Scale bar: the largest of L̄, L̄/2, L̄/4, L̄/10, … that fits beside its label.
-    let room = width - 2.0 * pad - 90.0;
-    let bar = [1.0, 0.5, 0.25, 0.1, 0.05, 0.025, 0.01]
-        .into_iter()
-        .find(|b| b * scale <= room)
-        .unwrap_or(0.01);
-    let by = plot_h - pad - 6.0;
-    let fraction = if bar == 1.0 {
-        String::new()
-    } else {
-        format!("{bar} ")
-    };
-    let label = if (lref - 1.0).abs() < 1e-12 {
-        format!("{fraction}L̄")
-    } else {
-        format!("{fraction}L̄ = {}", length(bar * lref))
-    };
-    let _ = writeln!(
-        s,
-        r##"<g class="scalebar" stroke="#333" stroke-width="1.5"><line x1="{x1}" y1="{y}" x2="{x2}" y2="{y}"/><line x1="{x1}" y1="{ya}" x2="{x1}" y2="{yb}"/><line x1="{x2}" y1="{ya}" x2="{x2}" y2="{yb}"/></g><text x="{tx}" y="{ty}" fill="#333">{label}</text>"##,
-        x1 = px(pad),
-        x2 = px(pad + bar * scale),
-        y = px(by),
-        ya = px(by - 4.0),
-        yb = px(by + 4.0),
-        tx = px(pad + bar * scale + 6.0),
-        ty = px(by + 4.5),
-        label = escape(&label)
-    );
+    scale_bar(&mut s, (width, pad, plot_h), scale, lref, ("", ""));
     if opts.numbers {
         let mut y = plot_h + 4.0;
         let c = &eq.cell;
@@ -811,33 +819,12 @@ pub fn chain_svg(eq: &crate::chain::ChainEquilibrium, lref: f64, opts: &DrawOpti
             if i == 0 { 5 } else { 3 }
         );
     }
-    let room = width - 2.0 * pad - 90.0;
-    let bar = [1.0, 0.5, 0.25, 0.1, 0.05, 0.025, 0.01]
-        .into_iter()
-        .find(|b| b * scale <= room)
-        .unwrap_or(0.01);
-    let by = plot_h - pad - 6.0;
-    let fraction = if bar == 1.0 {
-        String::new()
-    } else {
-        format!("{bar} ")
-    };
-    let label = if (lref - 1.0).abs() < 1e-12 {
-        format!("{fraction}L̄ · wall 0 clamped (dark)")
-    } else {
-        format!("{fraction}L̄ = {} · wall 0 clamped", length(bar * lref))
-    };
-    let _ = writeln!(
-        s,
-        r##"<g class="scalebar" stroke="#333" stroke-width="1.5"><line x1="{x1}" y1="{y}" x2="{x2}" y2="{y}"/><line x1="{x1}" y1="{ya}" x2="{x1}" y2="{yb}"/><line x1="{x2}" y1="{ya}" x2="{x2}" y2="{yb}"/></g><text x="{tx}" y="{ty}" fill="#333">{label}</text>"##,
-        x1 = px(pad),
-        x2 = px(pad + bar * scale),
-        y = px(by),
-        ya = px(by - 4.0),
-        yb = px(by + 4.0),
-        tx = px(pad + bar * scale + 6.0),
-        ty = px(by + 4.5),
-        label = escape(&label)
+    scale_bar(
+        &mut s,
+        (width, pad, plot_h),
+        scale,
+        lref,
+        (" · wall 0 clamped (dark)", " · wall 0 clamped"),
     );
     if opts.numbers {
         let mut y = plot_h + 4.0 + line_h;
