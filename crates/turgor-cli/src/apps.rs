@@ -933,6 +933,7 @@ pub fn run_design(args: DesignArgs) -> Result<(), CliError> {
             residual: f64::NAN,
             cause: "no design in the search box meets both targets".into(),
             suggestion: "a smaller κ₀, a larger --flat tolerance, a higher --pressure or another --theta-avg".into(),
+            fold: None,
         }));
     }
     stdout::print(&text)

@@ -22,6 +22,7 @@ mod files;
 mod output;
 mod report;
 mod serve;
+mod trace;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use files::{stdout, OutputDir, OutputFile};
@@ -54,6 +55,8 @@ struct Cli {
 enum Command {
     /// Solve one equilibrium and print its outputs.
     Solve(SolveArgs),
+    /// Follow a branch through its folds (pseudo-arclength) in the moment or the pressure: CSV/JSON rows with folds and stability.
+    Trace(trace::TraceArgs),
     /// Solve over a log-spaced pressure range (one continuation path per Θ) and write CSV.
     Sweep(SweepArgs),
     /// Recompute and draw the paper's figures (SVG and PNG): Figs. 2, 3, 5, the actuator, outlines.
@@ -244,6 +247,12 @@ struct SolveArgs {
     /// Write the wall profiles (CSV) to this file
     #[arg(long, value_name = "FILE.csv")]
     shape: Option<PathBuf>,
+    /// Also find the fold moment at this pressure: μ̂ at the first fold of the branch from
+    /// μ = 0 towards positive μ (pseudo-arclength continuation), the largest moment the cell
+    /// carries on its natural branch; searched up to μ̂ = 1 (JSON key fold_moment_hat, absent
+    /// if there is no fold up to there, with fold_moment_note saying why)
+    #[arg(long)]
+    fold_moment: bool,
     #[command(flatten)]
     model: ModelArgs,
     #[command(flatten)]
@@ -352,21 +361,30 @@ fn symmetric_params(cell: &CellArgs) -> (f64, f64) {
     (cell.aspect.unwrap_or(0.5), cell.bending.unwrap_or(1e-4))
 }
 
-fn run_solve(args: SolveArgs) -> Result<(), CliError> {
-    let mut opts = args.solver.options()?;
-    let (cell, load, mode) = match &args.cell.config {
+/// The cell and load of `solve` and `trace`: a config file, or the symmetric dimensionless
+/// flags (`--aspect --bending --theta --pressure --moment`); sets `opts.variant` from the
+/// model flags over the config's `[model]`.
+fn state_inputs(
+    cell: &CellArgs,
+    theta: Option<&str>,
+    pressure: Option<f64>,
+    moment: Option<f64>,
+    model: &ModelArgs,
+    opts: &mut SolveOptions,
+) -> Result<(Cell, Load, Mode), CliError> {
+    Ok(match &cell.config {
         Some(path) => {
             let cfg = load_config(path)?;
-            opts.variant = args.model.variant(cfg.model)?;
+            opts.variant = model.variant(cfg.model)?;
             (cfg.cell, cfg.load, Mode::Physical)
         }
         None => {
-            opts.variant = args.model.variant(ModelChoice::default())?;
-            let (aspect, bending) = symmetric_params(&args.cell);
-            let theta = parse_angle("--theta", args.theta.as_deref().unwrap_or("pi/4"))?;
+            opts.variant = model.variant(ModelChoice::default())?;
+            let (aspect, bending) = symmetric_params(cell);
+            let theta = parse_angle("--theta", theta.unwrap_or("pi/4"))?;
             let cell = symmetric_cell(aspect, bending, theta)?;
-            let pressure = args.pressure.unwrap_or(0.1);
-            let moment = args.moment.unwrap_or(0.0);
+            let pressure = pressure.unwrap_or(0.1);
+            let moment = moment.unwrap_or(0.0);
             turgor::error::require_non_negative("--pressure", pressure)?;
             turgor::error::require_finite("--moment", moment)?;
             // μ = μ̂ Y 𝒜 L with Y = L = 1.
@@ -379,13 +397,29 @@ fn run_solve(args: SolveArgs) -> Result<(), CliError> {
                 Mode::Symmetric { aspect, bending },
             )
         }
-    };
+    })
+}
+
+fn run_solve(args: SolveArgs) -> Result<(), CliError> {
+    let mut opts = args.solver.options()?;
+    let (cell, load, mode) = state_inputs(
+        &args.cell,
+        args.theta.as_deref(),
+        args.pressure,
+        args.moment,
+        &args.model,
+        &mut opts,
+    )?;
     let shape = args
         .shape
         .as_deref()
         .map(|p| OutputFile::new("--shape", p))
         .transpose()?;
     let eq = solve(&cell, &load, &opts)?;
+    let fold = args
+        .fold_moment
+        .then(|| turgor::folds::fold_moment(&cell, load.pressure, &opts))
+        .transpose()?;
     warn_unmet_target(eq.error_estimate, 1, &opts);
     if args.format == SolveFormat::Json {
         for w in eq.warnings() {
@@ -396,8 +430,20 @@ fn run_solve(args: SolveArgs) -> Result<(), CliError> {
         file.write(|w| output::write_shape(w, &eq.shape()))?;
     }
     let text = match args.format {
-        SolveFormat::Table => output::table(&eq, mode, opts.variant),
-        SolveFormat::Json => output::json_object(&eq, mode).to_string() + "\n",
+        SolveFormat::Table => {
+            let mut t = output::table(&eq, mode, opts.variant);
+            if let Some(f) = &fold {
+                t.push_str(&output::fold_moment_lines(f));
+            }
+            t
+        }
+        SolveFormat::Json => {
+            let mut v = output::json_object(&eq, mode);
+            if let Some(f) = &fold {
+                output::add_fold_moment(&mut v, f);
+            }
+            v.to_string() + "\n"
+        }
     };
     stdout::print(&text)
 }
@@ -708,6 +754,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Solve(a) => run_solve(a),
+        Command::Trace(a) => trace::run_trace(a),
         Command::Sweep(a) => run_sweep(a),
         Command::Figures(a) => run_figures(a, false),
         Command::Report(a) => run_figures(a, true),

@@ -6,6 +6,7 @@ use serde_json::{Map, Value};
 use std::io::Write;
 use turgor::equilibrium::Shape;
 use turgor::validity::Warning;
+use turgor::folds::{FoldKind, Trace, Vary};
 use turgor::{Closure, Equilibrium, Variant};
 
 /// Keys that are dimensional (SI): reported for config-file cells only.
@@ -172,6 +173,46 @@ pub fn table(eq: &Equilibrium, mode: Mode, variant: Variant) -> String {
     s
 }
 
+/// The table lines of `solve --fold-moment`.
+pub fn fold_moment_lines(f: &turgor::folds::FoldMoment) -> String {
+    match f.moment_hat {
+        Some(m) => {
+            let mut s = format!(
+                "{:<16} {:>20}  fold moment μ̂ at the first fold from μ = 0 (largest moment on the natural branch)\n",
+                "fold_moment_hat",
+                format!("{m:.12e}")
+            );
+            for w in &f.warnings {
+                s.push_str(&format!("fold warning: {w}\n"));
+            }
+            s
+        }
+        None => format!(
+            "{:<16} {:>20}  {}\n",
+            "fold_moment_hat",
+            "—",
+            f.note.as_deref().unwrap_or("no fold")
+        ),
+    }
+}
+
+/// The keys of `solve --fold-moment`: `fold_moment_hat` and the fold state's `fold_warnings`,
+/// or, without a fold up to the search bound, `fold_moment_note`.
+pub fn add_fold_moment(v: &mut Value, f: &turgor::folds::FoldMoment) {
+    match f.moment_hat {
+        Some(m) => {
+            v["fold_moment_hat"] = Value::from(m);
+            v["fold_warnings"] = Value::Array(
+                f.warnings
+                    .iter()
+                    .map(|w| Value::from(w.to_string()))
+                    .collect(),
+            );
+        }
+        None => v["fold_moment_note"] = Value::from(f.note.clone().unwrap_or_default()),
+    }
+}
+
 /// A JSON object of the outputs (undefined quantities omitted), with the list of validity
 /// `warnings`.
 pub fn json_object(eq: &Equilibrium, mode: Mode) -> Value {
@@ -313,4 +354,83 @@ pub fn csv_io(e: csv::Error) -> std::io::Error {
         csv::ErrorKind::Io(e) => e,
         other => std::io::Error::other(format!("{other:?}")),
     }
+}
+
+/// The text of a fold kind in trace output.
+fn fold_text(f: Option<FoldKind>) -> &'static str {
+    match f {
+        Some(FoldKind::Maximum) => "max",
+        Some(FoldKind::Minimum) => "min",
+        None => "",
+    }
+}
+
+/// The extra columns of a trace row, after the state's fields.
+const TRACE_KEYS: [&str; 4] = ["arclength", "fold", "unstable_directions", "warnings"];
+
+/// CSV of a traced branch: the fields of each state (as `sweep`), then its arclength, `fold`
+/// (`max`/`min` at a located fold of the load, else empty), `unstable_directions` (empty for
+/// the paper's closure) and the validity `warnings`.
+pub fn write_trace_csv(w: &mut dyn Write, trace: &Trace, mode: Mode) -> std::io::Result<()> {
+    let mut wr = csv::Writer::from_writer(w);
+    wr.write_record(field_names(mode).iter().copied().chain(TRACE_KEYS))
+        .map_err(csv_io)?;
+    for p in &trace.points {
+        let mut rec: Vec<String> = fields(&p.equilibrium, mode)
+            .iter()
+            .map(|(k, v)| match v {
+                Some(x) if *k == "nodes" => format!("{x:.0}"),
+                Some(x) => format!("{x:e}"),
+                None => String::new(),
+            })
+            .collect();
+        rec.push(format!("{:e}", p.arclength));
+        rec.push(fold_text(p.fold).into());
+        rec.push(p.unstable_directions.map_or(String::new(), |n| n.to_string()));
+        rec.push(warnings_text(&p.equilibrium.warnings()));
+        wr.write_record(rec).map_err(csv_io)?;
+    }
+    wr.flush()?;
+    Ok(())
+}
+
+/// JSON of a traced branch: `vary`, `points` (each state's fields with `arclength`, `fold`,
+/// `unstable_directions` (null for the paper's closure), `warnings`), `folds` (`load_hat`,
+/// `point`, `kind`, `past_contact`, `warnings`), `stop`, `complete`, `stability_note`.
+pub fn trace_json(trace: &Trace, mode: Mode) -> Value {
+    let points: Vec<Value> = trace
+        .points
+        .iter()
+        .map(|p| {
+            let mut v = json_object(&p.equilibrium, mode);
+            v["arclength"] = Value::from(p.arclength);
+            v["fold"] = match p.fold {
+                Some(_) => Value::from(fold_text(p.fold)),
+                None => Value::Null,
+            };
+            v["unstable_directions"] = p.unstable_directions.map_or(Value::Null, Value::from);
+            v
+        })
+        .collect();
+    let folds: Vec<Value> = trace
+        .folds
+        .iter()
+        .map(|f| {
+            serde_json::json!({
+                "load_hat": f.load_hat,
+                "point": f.point,
+                "kind": fold_text(Some(f.kind)),
+                "past_contact": f.past_contact(),
+                "warnings": f.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "vary": match trace.vary { Vary::Moment => "moment", Vary::Pressure => "pressure" },
+        "points": points,
+        "folds": folds,
+        "stop": trace.stop,
+        "complete": trace.complete,
+        "stability_note": trace.stability_note,
+    })
 }

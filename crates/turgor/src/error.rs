@@ -102,6 +102,9 @@ pub struct ConvergenceError {
     pub cause: String,
     /// What to try.
     pub suggestion: String,
+    /// Where the branch folds, if the continuation stopped at a fold that was located
+    /// (pseudo-arclength, [`crate::folds`]): the load at the fold, in the units of `reached`.
+    pub fold: Option<f64>,
 }
 
 /// Any failure of a turgor computation.

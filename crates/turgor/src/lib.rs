@@ -25,6 +25,7 @@ pub mod draw;
 pub mod equilibrium;
 pub mod error;
 pub mod flaccid;
+pub mod folds;
 pub mod leaf;
 pub mod membrane;
 pub mod model;

@@ -93,6 +93,7 @@ pub fn membrane_limit(cell: &Cell, pressure: f64) -> Result<MembraneState, Error
             residual: f64::NAN,
             cause: why,
             suggestion: "the membrane limit needs 𝒫 > 0 and walls long enough to bulge".into(),
+            fold: None,
         })
     };
     // Guess: the flaccid corners, each wall an inextensible arc over its chord.

@@ -120,7 +120,7 @@ impl SolveOptions {
         }
     }
 
-    fn solver(&self) -> SolverOptions {
+    pub(crate) fn solver(&self) -> SolverOptions {
         SolverOptions {
             tol: self.tol,
             max_nodes: self.max_nodes,
@@ -354,10 +354,10 @@ impl Equilibrium {
     }
 }
 
-/// One-parameter family of cell problems in a load datum.
-struct LoadFamily {
-    base: CellModel,
-    datum: Datum,
+/// One-parameter family of cell problems in a load datum (the whole cell).
+pub(crate) struct LoadFamily {
+    pub(crate) base: CellModel,
+    pub(crate) datum: Datum,
 }
 
 impl Family for LoadFamily {
@@ -432,7 +432,7 @@ trait Discretization {
         area: f64,
         lin: &mut L,
         residual: f64,
-    ) -> Result<Moduli, Error>;
+    ) -> Result<Option<Moduli>, Error>;
 }
 
 /// The whole cell.
@@ -458,7 +458,7 @@ impl Discretization for WholeCell {
         area: f64,
         lin: &mut L,
         _residual: f64,
-    ) -> Result<Moduli, Error> {
+    ) -> Result<Option<Moduli>, Error> {
         let model = &self.0;
         let derivative = |datum| ModelDerivative {
             model: *model,
@@ -468,13 +468,13 @@ impl Discretization for WholeCell {
         let dt = lin.sensitivity(model, &derivative(Datum::Tension));
         let (dp, stages) = lin.sensitivity_with_stages(model, &derivative(Datum::Pressure));
         let da_dp = area_rate::<L>(model, sol, &dp, &stages, full_stages, Self::WALLS);
-        Ok(Moduli::new(
+        Ok(Some(Moduli::new(
             area,
             kappa_rate(&sol.p, &dm.dp),
             da_dp,
             sol.p[W],
             dt.dp[W],
-        ))
+        )))
     }
 }
 
@@ -507,7 +507,7 @@ impl Discretization for MirroredCell {
         area: f64,
         lin: &mut L,
         residual: f64,
-    ) -> Result<Moduli, Error> {
+    ) -> Result<Option<Moduli>, Error> {
         let half = &self.0;
         let datum = |datum| HalfDerivative {
             model: *half,
@@ -522,8 +522,75 @@ impl Discretization for MirroredCell {
             .map_err(|cause| singular_state(half.full.pressure, residual, cause))?;
         let dkappa = kappa_rate(&full.p, &[0.0, dphi]);
         let da_dp = area_rate::<L>(&half.full, full, &dp, &stages, full_stages, Self::WALLS);
-        Ok(Moduli::new(area, dkappa, da_dp, full.p[W], dt.dp[W]))
+        Ok(Some(Moduli::new(area, dkappa, da_dp, full.p[W], dt.dp[W])))
     }
+}
+
+/// A state on a branch traced through folds ([`crate::folds`]): the whole cell, without the
+/// moduli (at a fold the Newton matrix at fixed load is singular and `dκ/dμ`, `dA/dp` are
+/// infinite).
+struct BranchCell(CellModel);
+
+impl Discretization for BranchCell {
+    type Problem = CellModel;
+    const WALLS: &'static [(usize, f64)] = BOTH_WALLS;
+    fn problem(&self) -> &CellModel {
+        &self.0
+    }
+    fn full_solution(&self, sol: &Solution) -> Solution {
+        sol.clone()
+    }
+    fn full_data<L: Linearized>(&self, lin: &L) -> SolutionData {
+        SolutionData::of(lin, &self.0)
+    }
+    fn moduli<L: Linearized>(
+        &self,
+        _sol: &Solution,
+        _full: &Solution,
+        _full_stages: &Stages,
+        _area: f64,
+        _lin: &mut L,
+        _residual: f64,
+    ) -> Result<Option<Moduli>, Error> {
+        Ok(None)
+    }
+}
+
+/// The outputs of a converged whole-cell state `sol` of `model` (adapted mesh) on a branch
+/// traced through folds: those of [`solve`] with their error estimate, without the moduli.
+pub(crate) fn branch_equilibrium(
+    cell: &Cell,
+    model: &CellModel,
+    sol: &Solution,
+    opts: &SolveOptions,
+) -> Result<Equilibrium, Error> {
+    evaluate(cell, model, &BranchCell(*model), sol, None, opts)
+}
+
+/// The converged whole-cell state of `cell` under `load` on the adapted mesh, and its model:
+/// continuation in pressure from the flaccid state, then in moment (as [`solve`]).
+pub(crate) fn loaded_state(
+    cell: &Cell,
+    load: &Load,
+    opts: &SolveOptions,
+) -> Result<(CellModel, Solution), Error> {
+    cell.validate()?;
+    opts.validate()?;
+    load.validate()?;
+    let (model0, flaccid) = flaccid_solution(cell, opts)?;
+    let p = cell.pressure_hat(load.pressure);
+    let family = LoadFamily {
+        base: model0,
+        datum: Datum::Pressure,
+    };
+    let mut state = (model0, flaccid.clone());
+    let targets = if p == 0.0 { vec![] } else { vec![p] };
+    follow(&family, flaccid, 0, &targets, opts, |m, s, _| {
+        state = (*m, s.clone());
+        Ok(())
+    })?;
+    let moment_hat = load.moment / (cell.mean_stretching_modulus() * cell.mean_length());
+    apply_moment(&state.0, &state.1, moment_hat, opts).map_err(|e| with_user_moment(e, cell))
 }
 
 fn singular_state(pressure: f64, residual: f64, cause: turgor_bvp::BvpError) -> Error {
@@ -662,6 +729,7 @@ fn evaluate<D: Discretization>(
             } else {
                 "tighten --tol so that the adapted mesh resolves the solution".into()
             },
+            fold: None,
         })
     };
     if opts.sixth_order() {
@@ -712,7 +780,7 @@ fn evaluate_with<D: Discretization, L: Linearized>(
             let data = disc.full_data(lin);
             let sc = scalars_of_walls(model, &full, &data, D::WALLS);
             let m = if model.moment == 0.0 {
-                Some(disc.moduli(&sol, &full, &data.stages, sc.area, lin, residual)?)
+                disc.moduli(&sol, &full, &data.stages, sc.area, lin, residual)?
             } else {
                 None
             };
@@ -870,6 +938,7 @@ fn convergence_error<E>(e: ContinuationError<E>, datum: Datum) -> Result<Error, 
                 f.params.get(W).copied().unwrap_or(0.0),
                 &f.cause,
             ),
+            fold: None,
         })),
     }
 }
@@ -916,6 +985,7 @@ fn flaccid_solution(cell: &Cell, opts: &SolveOptions) -> Result<(CellModel, Solu
             residual,
             cause: cause.to_string(),
             suggestion,
+            fold: None,
         })
     })?;
     Ok((model, sol))
@@ -959,6 +1029,13 @@ fn with_user_moment(e: Error, cell: &Cell) -> Error {
         Error::Convergence(mut c) if c.what.starts_with("moment") => {
             let to_hat = cell.mean_length() / cell.lateral.length;
             let to_si = cell.mean_stretching_modulus() * cell.mean_length();
+            if let Some(f) = c.fold {
+                c.suggestion.push_str(&format!(
+                    " (the fold: μ̂ = μ/(Ȳ L_L) = {:.10e}, μ = {:.6e} N)",
+                    f * to_hat,
+                    f * to_si
+                ));
+            }
             c.suggestion.push_str(&format!(
                 " (reached μ̂ = μ/(Ȳ L_L) = {:.4e}, μ = {:.4e} N; asked μ̂ = {:.4e})",
                 c.reached * to_hat,
@@ -993,7 +1070,27 @@ fn apply_moment(
         &moment_options(opts, moment),
         |_, _, _, _, _| Ok::<(), Error>(()),
     )
-    .map_err(|e| convergence_error(e, Datum::Moment).unwrap_or_else(|c| c))?;
+    .map_err(|e| {
+        let mut e = convergence_error(e, Datum::Moment).unwrap_or_else(|c| c);
+        if let Error::Convergence(c) = &mut e {
+            // Locate the fold (pseudo-arclength) to say exactly where the branch turns.
+            if let Some(fold) = crate::folds::first_moment_fold(
+                model,
+                sol,
+                moment.signum(),
+                moment.abs(),
+                opts,
+            ) {
+                c.suggestion = format!(
+                    "a smaller moment: the branch folds (snap-through) at μ/(Ȳ L̄) = {fold:.10e} \
+                     (located by pseudo-arclength continuation), the largest moment the cell \
+                     carries on this branch; `turgor trace --vary moment` follows it through the fold"
+                );
+                c.fold = Some(fold);
+            }
+        }
+        e
+    })?;
     Ok((model.with_moment(moment), end))
 }
 

@@ -153,6 +153,7 @@ fn convergence<E>(
             residual: f.residual,
             cause: f.cause.to_string(),
             suggestion: suggestion.into(),
+            fold: None,
         })),
     }
 }
@@ -167,6 +168,7 @@ fn single_failure(what: &'static str, cause: BvpError, suggestion: &str) -> Erro
         residual: f64::NAN,
         cause: cause.to_string(),
         suggestion: suggestion.into(),
+        fold: None,
     })
 }
 

@@ -1,0 +1,483 @@
+//! Following a cell's equilibria through folds (docs/model.md §9): pseudo-arclength
+//! continuation in the moment or the pressure ([`trace`]), the largest moment a cell carries
+//! on its natural branch ([`fold_moment`]) and the number of unstable directions of each state.
+//!
+//! The numerical method is [`turgor_bvp::arclength`] (no physics there): the load becomes an
+//! unknown, the branch is parametrized by its pseudo-arclength, and limit points (folds) are
+//! detected by the sign change of `dλ/dσ` and located to solver accuracy. Here the family is
+//! the whole cell (no mirror-symmetry reduction: a moment or an asymmetric mode breaks it) in
+//! the moment `μ/(Ȳ L̄)` or the pressure `𝒫`, every other datum fixed.
+//!
+//! **Stability** (consistent closure only). Under load control the consistent cell is a
+//! gradient system, `Π = U − p A − μ β` (docs/model.md §3.2, §9.2), with `A` conjugate to `p`
+//! and `β = 2φ` to `μ`. The number of unstable directions changes by one at each simple fold,
+//! up if `dD/dσ · dλ/dσ > 0` just before it and down otherwise (Maddocks 1987,
+//! [`turgor_bvp::arclength::unstable_directions`]; `D = 2φ` for the moment, `A` for the
+//! pressure). The count starts at 0: the start is reached from the stress-free flaccid cell
+//! (the energy's minimum, `Π = 0`) by natural-parameter continuation, which never passes a
+//! fold. Branch points (symmetry-breaking bifurcations) are not detected; the count assumes
+//! there are none on the path. The paper's closure has no energy: its states get no count.
+//!
+//! **Validity at folds.** Some folds are a surface wall buckling at a small rotation; others
+//! sit where the walls touch or cross, which the model (rods that may pass through each
+//! other) does not forbid. Each located fold carries the validity checks of its state
+//! ([`crate::validity`]): a fold past wall contact is the model's fold, not the cell's.
+
+use std::ops::ControlFlow;
+
+use crate::closure::Closure;
+use crate::error::{ConvergenceError, Error, InputError};
+use crate::model::{Datum, PHI};
+use crate::solve::{branch_equilibrium, loaded_state, Equilibrium, LoadFamily, SolveOptions};
+use crate::validity::Warning;
+use crate::walls::{Cell, Load};
+use turgor_bvp::arclength::{
+    arclength, unstable_directions, ArclengthError, ArclengthOptions, Branch, StopReason,
+};
+pub use turgor_bvp::arclength::FoldKind;
+
+/// The load a trace varies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Vary {
+    /// The applied moment `μ̂ = μ/(Ȳ L_L)` at fixed pressure.
+    Moment,
+    /// The pressure `𝒫 = p L̄/Ȳ` at fixed moment.
+    Pressure,
+}
+
+impl Vary {
+    fn datum(self) -> Datum {
+        match self {
+            Vary::Moment => Datum::Moment,
+            Vary::Pressure => Datum::Pressure,
+        }
+    }
+
+    /// The name of the varied load in messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            Vary::Moment => "moment μ̂ = μ/(Ȳ L_L)",
+            Vary::Pressure => "pressure 𝒫",
+        }
+    }
+}
+
+/// Options of [`trace`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TraceOptions {
+    /// The load varied.
+    pub vary: Vary,
+    /// The sign of the first change of the load (+1 or −1).
+    pub direction: f64,
+    /// The trace stops when the load (`μ̂` or `𝒫`) leaves `[lo, hi]` (landing on the bound).
+    pub range: (f64, f64),
+    /// Largest number of points (folds included).
+    pub max_points: usize,
+    /// Stop after this many folds (with the point past the last one).
+    pub max_folds: Option<usize>,
+    /// The solver's options (tolerances, node budget, the model variant).
+    pub solve: SolveOptions,
+}
+
+/// Largest number of points of a trace.
+pub const MAX_TRACE_POINTS: usize = 100_000;
+
+impl TraceOptions {
+    /// Check the options.
+    pub fn validate(&self) -> Result<(), InputError> {
+        self.solve.validate()?;
+        if self.direction != 1.0 && self.direction != -1.0 {
+            return Err(InputError::range("direction", self.direction, "+1 or −1"));
+        }
+        let (lo, hi) = self.range;
+        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            return Err(InputError::Config(format!(
+                "the trace's range [{lo}, {hi}] must be finite with lo < hi"
+            )));
+        }
+        if self.vary == Vary::Pressure && lo < 0.0 {
+            return Err(InputError::range(
+                "range (pressure)",
+                lo,
+                "≥ 0 (the model has no negative pressures)",
+            ));
+        }
+        if !(2..=MAX_TRACE_POINTS).contains(&self.max_points) {
+            return Err(InputError::range(
+                "max_points",
+                self.max_points as f64,
+                format!("an integer in [2, {MAX_TRACE_POINTS}]"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// One state of a traced branch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TracePoint {
+    /// The varied load: `μ̂ = μ/(Ȳ L_L)` or `𝒫`.
+    pub load_hat: f64,
+    /// Pseudo-arclength from the start (the continuation's inner product, docs/model.md §9.1).
+    pub arclength: f64,
+    /// `Some` at a located fold (a maximum or a minimum of the load along the branch).
+    pub fold: Option<FoldKind>,
+    /// The number of unstable directions under load control (consistent closure); `None` for
+    /// the paper's closure, which has no energy, or when the count could not be followed
+    /// ([`Trace::stability_note`]).
+    pub unstable_directions: Option<usize>,
+    /// The state's outputs, with their error estimate (no moduli: they are infinite at folds).
+    pub equilibrium: Equilibrium,
+}
+
+/// A located fold of a trace.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fold {
+    /// The load at the fold (`μ̂` or `𝒫`).
+    pub load_hat: f64,
+    /// Its index in [`Trace::points`].
+    pub point: usize,
+    /// A maximum or a minimum of the load along the branch.
+    pub kind: FoldKind,
+    /// The validity checks of the fold's state (wall crossing, strain): empty for a fold of
+    /// the cell; a crossing makes it a fold of the model only.
+    pub warnings: Vec<Warning>,
+}
+
+impl Fold {
+    /// Whether the walls touch or cross at the fold (the model's fold, not the cell's).
+    pub fn past_contact(&self) -> bool {
+        self.warnings
+            .iter()
+            .any(|w| matches!(w, Warning::SelfIntersection | Warning::WallsCross))
+    }
+}
+
+/// A traced branch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trace {
+    /// The load varied.
+    pub vary: Vary,
+    /// The states in order of arclength, folds included.
+    pub points: Vec<TracePoint>,
+    /// The located folds.
+    pub folds: Vec<Fold>,
+    /// Why the trace ended (a bound, the point or fold budget, or the place where the branch
+    /// could not be followed further and why).
+    pub stop: String,
+    /// Whether the trace ended as asked (a bound, the point or fold budget) rather than where
+    /// the branch could not be followed.
+    pub complete: bool,
+    /// Why the stability column is empty, if it is.
+    pub stability_note: Option<String>,
+}
+
+/// The load's scale: `λ` of the family (the model's `μ/(Ȳ L̄)` or `𝒫`) per user unit.
+fn load_scale(cell: &Cell, vary: Vary) -> f64 {
+    match vary {
+        Vary::Moment => cell.lateral.length / cell.mean_length(),
+        Vary::Pressure => 1.0,
+    }
+}
+
+/// Follow the equilibrium branch of `cell` from its state under `load` (reached as [`solve`]
+/// does: pressure from the flaccid cell, then moment) in the load `opts.vary`, through folds,
+/// until the load leaves `opts.range` or a budget is reached. `on_point(count, load_hat)` is
+/// called for each point found and may stop the trace by returning an error (Ctrl-C).
+///
+/// When the branch cannot be followed further (the continuation stalls: walls reaching
+/// `|φ| = π/2`, an unbounded inflation…), the points found are returned with
+/// [`Trace::complete`] false and [`Trace::stop`] saying where and why.
+///
+/// [`solve`]: crate::solve()
+pub fn trace(
+    cell: &Cell,
+    load: &Load,
+    opts: &TraceOptions,
+    on_point: impl FnMut(usize, f64) -> Result<(), Error>,
+) -> Result<Trace, Error> {
+    opts.validate()?;
+    let (model, start) = loaded_state(cell, load, &opts.solve)?;
+    let scale = load_scale(cell, opts.vary);
+    let family = LoadFamily {
+        base: model,
+        datum: opts.vary.datum(),
+    };
+    let (lo, hi) = opts.range;
+    let (branch, stop, complete) = follow_branch(
+        &family,
+        start,
+        opts.vary,
+        scale,
+        opts.direction,
+        (lo * scale, hi * scale),
+        (opts.max_points, opts.max_folds),
+        &opts.solve,
+        on_point,
+    )?;
+    assemble(cell, &family, &branch, opts, scale, stop, complete)
+}
+
+/// Trace `family` (in `vary`, `λ = scale × load_hat`) from its converged state `start` at the
+/// family's base load: the branch, why it ended (text) and whether as asked. `budget`: the
+/// largest number of points and of folds.
+#[allow(clippy::too_many_arguments)]
+fn follow_branch(
+    family: &LoadFamily,
+    start: turgor_bvp::Solution,
+    vary: Vary,
+    scale: f64,
+    direction: f64,
+    bounds: (f64, f64),
+    budget: (usize, Option<usize>),
+    solve: &SolveOptions,
+    mut on_point: impl FnMut(usize, f64) -> Result<(), Error>,
+) -> Result<(Branch, String, bool), Error> {
+    let lambda0 = match vary {
+        Vary::Moment => family.base.moment,
+        Vary::Pressure => family.base.pressure,
+    };
+    let aopts = ArclengthOptions {
+        initial_step: 1e-2,
+        max_step: 0.1,
+        min_step: 1e-8,
+        max_points: budget.0,
+        lambda_bounds: bounds,
+        max_folds: budget.1,
+        solver: solve.solver(),
+        ..ArclengthOptions::default()
+    };
+    let mut count = 0;
+    let mut stopped = None;
+    let traced = arclength(family, start, lambda0, direction, &aopts, |pt| {
+        match on_point(count, pt.lambda / scale) {
+            Ok(()) => {
+                count += 1;
+                ControlFlow::Continue(())
+            }
+            Err(e) => {
+                stopped = Some(e);
+                ControlFlow::Break(())
+            }
+        }
+    });
+    Ok(match traced {
+        Ok(branch) if branch.stop == StopReason::Callback => {
+            let why = stopped.map_or_else(|| "stopped".to_string(), |e| e.to_string());
+            (branch, format!("stopped by the caller: {why}"), false)
+        }
+        Ok(branch) => {
+            let stop = match branch.stop {
+                StopReason::MaxPoints => format!("{} points (the budget)", branch.points.len()),
+                StopReason::LambdaBound { bound, .. } => {
+                    format!("the {} reached {:.6e}", vary.name(), bound / scale)
+                }
+                StopReason::MaxFolds => format!("{} fold(s) (the budget)", branch.folds.len()),
+                StopReason::Arclength | StopReason::Callback => "stopped".into(),
+            };
+            (branch, stop, true)
+        }
+        Err(ArclengthError::Stalled {
+            lambda,
+            arclength,
+            cause,
+            branch,
+            ..
+        }) => (
+            *branch,
+            format!(
+                "the branch could not be followed beyond {} = {:.6e} (arclength {arclength:.4e}): \
+                 {cause}; at |φ| → π/2, w → 0 or t → 0 the cell turns inside out (the model's \
+                 admissible set ends), else try a tighter --tol",
+                vary.name(),
+                lambda / scale
+            ),
+            false,
+        ),
+        Err(ArclengthError::FoldLocation {
+            lambda,
+            cause,
+            branch,
+            ..
+        }) => (
+            *branch,
+            format!(
+                "a fold after {} = {:.6e} could not be located: {cause}; try a tighter --tol",
+                vary.name(),
+                lambda / scale
+            ),
+            false,
+        ),
+        Err(e) => {
+            return Err(Error::Convergence(ConvergenceError {
+                what: vary.name(),
+                reached: lambda0 / scale,
+                target: lambda0 / scale,
+                attempted: lambda0 / scale,
+                step: 0.0,
+                residual: f64::NAN,
+                cause: e.to_string(),
+                suggestion: "a tighter --tol or a larger --max-nodes".into(),
+                fold: None,
+            }))
+        }
+    })
+}
+
+/// The first fold in the moment (the model's `μ/(Ȳ L̄)`) of the branch from the converged
+/// state `sol` of `model` towards `direction` (±1), within `|μ| ≤ bound`; `None` if there
+/// is none there or it cannot be found. For the messages of a failed moment continuation.
+pub(crate) fn first_moment_fold(
+    model: &crate::model::CellModel,
+    sol: &turgor_bvp::Solution,
+    direction: f64,
+    bound: f64,
+    opts: &SolveOptions,
+) -> Option<f64> {
+    let family = LoadFamily {
+        base: *model,
+        datum: Datum::Moment,
+    };
+    let (branch, _, _) = follow_branch(
+        &family,
+        sol.clone(),
+        Vary::Moment,
+        1.0,
+        direction,
+        (-bound, bound),
+        (2000, Some(1)),
+        opts,
+        |_, _| Ok(()),
+    )
+    .ok()?;
+    branch.folds.first().map(|f| f.lambda)
+}
+
+/// The outputs, folds and stability counts of a traced `branch`.
+fn assemble(
+    cell: &Cell,
+    family: &LoadFamily,
+    branch: &Branch,
+    opts: &TraceOptions,
+    scale: f64,
+    stop: String,
+    complete: bool,
+) -> Result<Trace, Error> {
+    use turgor_bvp::Family;
+    let mut points = Vec::with_capacity(branch.points.len());
+    for pt in &branch.points {
+        let model = family.problem(pt.lambda);
+        let equilibrium = branch_equilibrium(cell, &model, &pt.solution, &opts.solve)?;
+        points.push(TracePoint {
+            load_hat: pt.lambda / scale,
+            arclength: pt.arclength,
+            fold: None,
+            unstable_directions: None,
+            equilibrium,
+        });
+    }
+    let mut folds = Vec::with_capacity(branch.folds.len());
+    for f in &branch.folds {
+        let p = &mut points[f.point_index];
+        p.fold = Some(f.kind);
+        folds.push(Fold {
+            load_hat: p.load_hat,
+            point: f.point_index,
+            kind: f.kind,
+            warnings: p.equilibrium.warnings(),
+        });
+    }
+    let stability_note = if opts.solve.variant.closure == Closure::Paper {
+        Some("the paper's closure has no energy: stability is not defined".to_string())
+    } else {
+        // The conjugate of the load in Π = U − p A − μ β (the positive factors of the
+        // dimensionless scales do not change signs): β = 2φ, or the area.
+        let conjugate: Vec<(f64, f64)> = branch
+            .points
+            .iter()
+            .zip(&points)
+            .map(|(b, t)| {
+                let d = match opts.vary {
+                    Vary::Moment => 2.0 * b.solution.p[PHI],
+                    Vary::Pressure => t.equilibrium.area_hat,
+                };
+                (b.arclength, d)
+            })
+            .collect();
+        let lookup = |pt: &turgor_bvp::arclength::BranchPoint| {
+            conjugate
+                .binary_search_by(|(s, _)| s.total_cmp(&pt.arclength))
+                .map_or(f64::NAN, |i| conjugate[i].1)
+        };
+        match unstable_directions(branch, lookup, 0) {
+            Ok(counts) => {
+                for (p, c) in points.iter_mut().zip(counts) {
+                    p.unstable_directions = Some(c);
+                }
+                None
+            }
+            Err(e) => Some(format!("the stability count could not be followed: {e}")),
+        }
+    };
+    Ok(Trace {
+        vary: opts.vary,
+        points,
+        folds,
+        stop,
+        complete,
+        stability_note,
+    })
+}
+
+/// The search bound of [`fold_moment`]: moments `μ̂ = μ/(Ȳ L_L)` up to this.
+pub const FOLD_MOMENT_BOUND: f64 = 1.0;
+
+/// The result of [`fold_moment`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct FoldMoment {
+    /// `μ̂ = μ/(Ȳ L_L)` at the first fold, if there is one below [`FOLD_MOMENT_BOUND`].
+    pub moment_hat: Option<f64>,
+    /// The fold's state (outputs with their error estimate).
+    pub equilibrium: Option<Equilibrium>,
+    /// The validity checks at the fold (wall contact makes it the model's fold).
+    pub warnings: Vec<Warning>,
+    /// How far the search went and why it ended, when there is no fold.
+    pub note: Option<String>,
+}
+
+/// The fold moment of `cell` at `pressure` (Pa): `μ̂ = μ/(Ȳ L_L)` at the first fold of the
+/// branch from `μ = 0` towards positive `μ` — the largest moment the cell carries on its
+/// natural branch (a wilting leaf's strength). Searched up to [`FOLD_MOMENT_BOUND`]; `None` if
+/// the branch reaches the bound, or leaves the admissible set, first (the note says which).
+pub fn fold_moment(cell: &Cell, pressure: f64, opts: &SolveOptions) -> Result<FoldMoment, Error> {
+    let t = trace(
+        cell,
+        &Load {
+            pressure,
+            moment: 0.0,
+        },
+        &TraceOptions {
+            vary: Vary::Moment,
+            direction: 1.0,
+            range: (-FOLD_MOMENT_BOUND, FOLD_MOMENT_BOUND),
+            max_points: 2000,
+            max_folds: Some(1),
+            solve: *opts,
+        },
+        |_, _| Ok(()),
+    )?;
+    Ok(match t.folds.first() {
+        Some(f) => FoldMoment {
+            moment_hat: Some(f.load_hat),
+            equilibrium: Some(t.points[f.point].equilibrium.clone()),
+            warnings: f.warnings.clone(),
+            note: None,
+        },
+        None => FoldMoment {
+            moment_hat: None,
+            equilibrium: None,
+            warnings: vec![],
+            note: Some(format!("no fold up to μ̂ = {FOLD_MOMENT_BOUND}: {}", t.stop)),
+        },
+    })
+}
