@@ -16,7 +16,11 @@
 //!   mesh ([`bisection_estimate`]);
 //! * [`solver`]: damped Newton, residual-controlled mesh refinement, bisected-mesh re-solves
 //!   and exact sensitivities of the discrete solution;
-//! * [`continuation`](mod@continuation): natural-parameter continuation with a tangent predictor.
+//! * [`continuation`](mod@continuation): natural-parameter continuation with a tangent predictor;
+//! * [`arclength`](mod@arclength): pseudo-arclength continuation through folds (AUTO's
+//!   integral condition as an augmented two-point problem, solved by the same O(N) Newton and
+//!   mesh refinement), fold location, and the count of unstable directions along a branch
+//!   ([`unstable_directions`]).
 //!
 //! ```
 //! use turgor_bvp::{BvpProblem, Solution, SolverOptions, solve};
@@ -42,6 +46,7 @@
 //! ```
 
 pub mod abd;
+pub mod arclength;
 pub mod banded;
 pub mod collocation;
 pub mod continuation;
@@ -55,6 +60,10 @@ pub mod problem;
 pub mod solver;
 pub mod stages;
 
+pub use arclength::{
+    arclength, unstable_directions, ArcPath, ArclengthError, ArclengthOptions, Branch, BranchPoint,
+    Fold, FoldKind, StabilityError, StopReason,
+};
 pub use continuation::{
     continuation, ContinuationError, ContinuationFailure, ContinuationOptions, Family, StepScale,
 };
