@@ -603,6 +603,7 @@ fn singular_state(pressure: f64, residual: f64, cause: turgor_bvp::BvpError) -> 
         residual,
         cause: cause.to_string(),
         suggestion: "the state is singular (a fold?)".into(),
+        fold: None,
     })
 }
 
