@@ -8,6 +8,7 @@
 //! * [`flaccid`]: the closed-form flaccid state, where continuation starts;
 //! * [`solve`](mod@solve): continuation in pressure and moment, error estimates, `B_eff`;
 //! * [`equilibrium`]: outputs (area, strain, curvature, shapes);
+//! * [`energy`]: the potential energy of a consistent-closure state (docs/model.md §3.6);
 //! * [`asymptotics`]: the paper's closed-form limits;
 //! * [`draw`]: the cell outline to scale as SVG (the explorer page and notebooks);
 //! * [`units`], [`config`]: parsing physical quantities and TOML cell descriptions.
@@ -22,6 +23,7 @@ pub mod closure;
 pub mod config;
 pub mod design;
 pub mod draw;
+pub mod energy;
 pub mod equilibrium;
 pub mod error;
 pub mod flaccid;

@@ -326,7 +326,7 @@ impl CellModel {
 
     /// The rod state of wall `i` at its state `yw = (x, z, θ, m)` under its end loads.
     #[inline]
-    fn wall_point(&self, i: usize, tt: f64, nn: f64, yw: &[f64]) -> RodPoint {
+    pub(crate) fn wall_point(&self, i: usize, tt: f64, nn: f64, yw: &[f64]) -> RodPoint {
         self.walls[i]
             .rod
             .point(yw[2], self.internal_force(i, tt, nn, yw))

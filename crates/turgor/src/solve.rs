@@ -348,6 +348,13 @@ impl Equilibrium {
         Ok(kappa_rate(&self.solution.p, &d.dp) / self.cell.mean_stretching_modulus())
     }
 
+    /// The total potential energy of this state and its parts ([`crate::energy`],
+    /// docs/model.md §3.6), computed on request (one residual evaluation); an error for the
+    /// paper's closure, which has no energy.
+    pub fn energy(&self) -> Result<crate::energy::Energy, Error> {
+        crate::energy::potential_energy(self)
+    }
+
     /// Limits of validity of this solution (large strain, crossing walls).
     pub fn warnings(&self) -> Vec<crate::validity::Warning> {
         crate::validity::warnings(self)
