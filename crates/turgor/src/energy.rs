@@ -382,9 +382,9 @@ mod tests {
         let eq = solve_at(p, mu);
         let (area, beta) = (eq.area / (lref * lref), 2.0 * eq.phi);
         // Steps: 1% of the pressure, 1e-5 in moment (V is nearly quadratic in μ there). The
-        // truncation errors are ~1e-11 relative (measured: ten times smaller steps change the
-        // differences by less); the mesh-to-mesh noise of V between separate solves, ~1e-17
-        // absolute at these error targets, contributes ~1e-17/h.
+        // pressure difference's truncation error is ~6e-12 relative (measured: the same in all
+        // cases, and ~8e-13 with 10× smaller steps); the mesh-to-mesh noise of V between
+        // separate solves, ~1e-17 absolute at these error targets, contributes ~1e-17/h.
         let dv_dp = derivative(|h| v(p + h, mu), 1e-2 * p);
         let dv_dmu = derivative(|h| v(p, mu + h), 1e-5);
         ((dv_dp + area).abs() / area, (dv_dmu + beta).abs(), beta)
@@ -396,8 +396,8 @@ mod tests {
         // differences of separately solved states: independent of how the energy is
         // computed except through its value. The symmetric cell at μ = 0 is solved on its top
         // wall (crate::symmetric) and mirrored; with a moment, and the R_E = 2 cell, on the
-        // whole cell. Measured (both naturals): |∂V/∂p + A|/A ≤ 1.2e-11, |∂V/∂μ + β| ≤ 5e-12
-        // with β ~ 1e-4…7e-3; the bounds leave ~100× for other platforms' round-off.
+        // whole cell. Measured (both naturals): |∂V/∂p + A|/A ≤ 6.1e-12 (the differences'
+        // truncation), |∂V/∂μ + β| ≤ 8e-12 with β ~ 3e-3…1.4e-2; the bounds leave ~100×.
         let sym = Cell::symmetric(0.5, 1e-4, FRAC_PI_4).unwrap();
         let cases = [
             ("symmetric", sym, 0.0),
