@@ -9,9 +9,9 @@
 //!   Π = Σ_σ ∫₀^{L_σ} [ B_σ/2 (θ_σ' − κ_σ)² + Y_σ/2 (α_σ − 1)² ] dS  +  (Y_L/L_L) (t − L_L)²  −  p A  −  μ β,
 //! ```
 //!
-//! with `A` the area of the whole cell (docs/model.md §5, output 3) and `β = 2φ` the relative rotation
-//! of its two lateral walls, the variable conjugate to `μ` (CHAIN.md §1 "Reciprocity"; the left
-//! wall turns by `φ`, the right one by `−φ`). The surface-wall integrals are over the whole
+//! with `A` the area of the whole cell (docs/model.md §5, output 3) and `β = 2φ` the relative
+//! rotation of its two lateral walls, the variable conjugate to `μ` (CHAIN.md §1
+//! "Reciprocity"; the left wall turns by `φ`, the right one by `−φ`). The surface-wall integrals are over the whole
 //! walls; the solution holds their left halves (`S ∈ [0, L_σ/2]`, docs/model.md §1), and the
 //! right halves are their mirror images, so each is twice the half-wall integral. In the
 //! solution's states `B_σ(θ' − κ_σ) = m` and `Y_σ(α − 1) = q`, the axial force, so the
@@ -123,7 +123,7 @@ impl Energy {
 /// no potential energy, and asking for one is an [`InputError`] naming the closure.
 ///
 /// ```
-/// use turgor::{Cell, Closure, Load, Natural, SolveOptions, Variant, solve};
+/// use turgor::{Cell, Load, Natural, SolveOptions, Variant, solve};
 /// use turgor::energy::potential_energy;
 /// let cell = Cell::symmetric(0.5, 1e-4, std::f64::consts::FRAC_PI_4).unwrap();
 /// let opts = SolveOptions { variant: Variant::consistent(Natural::Flaccid), ..SolveOptions::default() };
