@@ -305,6 +305,13 @@ pub struct ArcState<S, T, W> {
 pub type ArcPoint<Pa> =
     ArcState<<Pa as ArcPath>::State, <Pa as ArcPath>::Tangent, <Pa as ArcPath>::Work>;
 
+/// The branch of a path.
+pub type PathBranch<Pa> = Branch<<Pa as ArcPath>::State, <Pa as ArcPath>::Tangent>;
+/// A point of the branch of a path.
+pub type PathBranchPoint<Pa> = BranchPoint<<Pa as ArcPath>::State, <Pa as ArcPath>::Tangent>;
+/// The error of a path's trace.
+pub type PathError<Pa> = ArclengthError<<Pa as ArcPath>::State, <Pa as ArcPath>::Tangent>;
+
 /// A branch of discrete problems as pseudo-arclength continuation walks it ([`trace`]). The
 /// two-point implementation is that of [`arclength`]; the module documentation describes
 /// what each step solves.
@@ -515,8 +522,8 @@ pub fn trace<Pa: ArcPath>(
     lambda0: f64,
     direction: f64,
     opts: &ArclengthOptions,
-    on_point: impl FnMut(&BranchPoint<Pa::State, Pa::Tangent>) -> ControlFlow<()>,
-) -> Result<Branch<Pa::State, Pa::Tangent>, ArclengthError<Pa::State, Pa::Tangent>> {
+    on_point: impl FnMut(&PathBranchPoint<Pa>) -> ControlFlow<()>,
+) -> Result<PathBranch<Pa>, PathError<Pa>> {
     validate(opts, lambda0, direction).map_err(ArclengthError::Invalid)?;
     let (lo, hi) = opts.lambda_bounds;
     let inside = |l: f64| (lo..=hi).contains(&l);
@@ -1401,9 +1408,10 @@ mod tests {
         );
     }
 
-    /// Each non-fold point is a converged solution of the family's problem at its `λ` (Newton
-    /// to 1e-14 from it moves it by round-off), and its tangent is the fixed-`λ` sensitivity
-    /// `dZ/dλ` times `λ̇`.
+    /// Each non-fold point is a converged solution of the family's problem at its `λ`: Newton
+    /// to 1e-14 at fixed `λ` from it moves it by less than the Newton tolerance of the trace
+    /// (1e-10 relative; measured ≤ 5e-12 relative on the Gelfand S-curve); and its tangent is
+    /// the fixed-`λ` sensitivity `dZ/dλ` times `λ̇`.
     fn check_points<F: Family>(family: &F, branch: &Branch) {
         let tight = SolverOptions {
             newton_tol: 1e-14,
@@ -1416,7 +1424,8 @@ mod tests {
             let moved = (p.solution.y.iter().zip(&again.y))
                 .map(|(a, b)| (a - b).abs())
                 .fold(0.0, f64::max);
-            assert!(moved < 1e-11, "λ = {}: moved {moved:e}", p.lambda);
+            let size = p.solution.y.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+            assert!(moved < 1e-11 * size, "λ = {}: moved {moved:e}", p.lambda);
             let mut lin = Linearization::new(&problem, &p.solution).unwrap();
             let dzdl = lin.sensitivity(&problem, &family.derivative(p.lambda));
             let scale = dzdl.dy.iter().fold(1.0f64, |m, v| m.max(v.abs()));
@@ -1509,5 +1518,209 @@ mod tests {
                 assert_eq!(zeros, u, "Sturm count at point {i}, λ = {}", p.lambda);
             }
         }
+    }
+
+    /// The perturbed Gelfand problem y'' + λ exp(y/(1 + εy)) = 0, y(0) = y(1) = 0.
+    struct Gelfand {
+        lambda: f64,
+        eps: f64,
+    }
+    fn gelfand_f(eps: f64, y: f64) -> f64 {
+        (y / (1.0 + eps * y)).exp()
+    }
+    impl BvpProblem for Gelfand {
+        fn n_states(&self) -> usize {
+            2
+        }
+        fn n_params(&self) -> usize {
+            0
+        }
+        fn n_left(&self) -> usize {
+            1
+        }
+        fn rhs(&self, _s: f64, y: &[f64], _p: &[f64], f: &mut [f64]) {
+            f[0] = y[1];
+            f[1] = -self.lambda * gelfand_f(self.eps, y[0]);
+        }
+        fn rhs_jacobian(&self, _s: f64, y: &[f64], _p: &[f64], j: &mut [f64], _jp: &mut [f64]) {
+            j[1] = 1.0;
+            j[2] = -self.lambda * gelfand_f(self.eps, y[0]) / (1.0 + self.eps * y[0]).powi(2);
+        }
+        fn bc_left(&self, ya: &[f64], _p: &[f64], g: &mut [f64]) {
+            g[0] = ya[0];
+        }
+        fn bc_left_jacobian(&self, _ya: &[f64], _p: &[f64], gy: &mut [f64], _gp: &mut [f64]) {
+            gy[0] = 1.0;
+        }
+        fn bc_right(&self, yb: &[f64], _p: &[f64], g: &mut [f64]) {
+            g[0] = yb[0];
+        }
+        fn bc_right_jacobian(&self, _yb: &[f64], _p: &[f64], gy: &mut [f64], _gp: &mut [f64]) {
+            gy[0] = 1.0;
+        }
+    }
+    struct GelfandDlambda {
+        eps: f64,
+    }
+    impl DataDerivative for GelfandDlambda {
+        fn rhs_dq(&self, _s: f64, y: &[f64], _p: &[f64], out: &mut [f64]) {
+            out[1] = -gelfand_f(self.eps, y[0]);
+        }
+        fn bc_left_dq(&self, _ya: &[f64], _p: &[f64], _out: &mut [f64]) {}
+        fn bc_right_dq(&self, _yb: &[f64], _p: &[f64], _out: &mut [f64]) {}
+    }
+    struct GelfandFamily {
+        eps: f64,
+    }
+    impl Family for GelfandFamily {
+        type Problem = Gelfand;
+        type Derivative = GelfandDlambda;
+        fn problem(&self, lambda: f64) -> Gelfand {
+            Gelfand {
+                lambda,
+                eps: self.eps,
+            }
+        }
+        fn derivative(&self, _lambda: f64) -> GelfandDlambda {
+            GelfandDlambda { eps: self.eps }
+        }
+    }
+
+    /// An independent reference for the folds of the Gelfand problem, by shooting from the
+    /// symmetric midpoint: with t = √λ (s − ½), u'' = −F(u), u(0) = α, u'(0) = 0, the
+    /// solution with maximum α has λ(α) = (2 T(α))², T(α) the first zero of u (RK4 with step
+    /// `h`, the last step shortened onto the zero by Newton). Folds are the extrema of λ(α).
+    fn gelfand_lambda_of_alpha(eps: f64, alpha: f64, h: f64) -> f64 {
+        let rk = |u: f64, v: f64, h: f64| {
+            let f = |u: f64| -gelfand_f(eps, u);
+            let (k1u, k1v) = (v, f(u));
+            let (k2u, k2v) = (v + h / 2.0 * k1v, f(u + h / 2.0 * k1u));
+            let (k3u, k3v) = (v + h / 2.0 * k2v, f(u + h / 2.0 * k2u));
+            let (k4u, k4v) = (v + h * k3v, f(u + h * k3u));
+            (
+                u + h / 6.0 * (k1u + 2.0 * k2u + 2.0 * k3u + k4u),
+                v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v),
+            )
+        };
+        let (mut t, mut u, mut v) = (0.0, alpha, 0.0);
+        loop {
+            let (un, vn) = rk(u, v, h);
+            if un <= 0.0 {
+                let mut tau = h * u / (u - un);
+                for _ in 0..8 {
+                    let (a, b) = rk(u, v, tau);
+                    tau -= a / b;
+                }
+                let time = t + tau;
+                return 4.0 * time * time;
+            }
+            (t, u, v) = (t + h, un, vn);
+        }
+    }
+
+    /// The extremum of λ(α) on [a, b] by golden-section search (`max`: a maximum).
+    fn gelfand_fold(eps: f64, mut a: f64, mut b: f64, max: bool, h: f64) -> f64 {
+        let g = 0.5 * (5.0f64.sqrt() - 1.0);
+        let f = |x: f64| {
+            let l = gelfand_lambda_of_alpha(eps, x, h);
+            if max {
+                -l
+            } else {
+                l
+            }
+        };
+        let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+        let (mut fc, mut fd) = (f(c), f(d));
+        while b - a > 1e-7 {
+            if fc < fd {
+                (b, d, fd) = (d, c, fc);
+                c = b - g * (b - a);
+                fc = f(c);
+            } else {
+                (a, c, fc) = (c, d, fd);
+                d = a + g * (b - a);
+                fd = f(d);
+            }
+        }
+        gelfand_lambda_of_alpha(eps, 0.5 * (a + b), h)
+    }
+
+    #[test]
+    fn gelfand_s_curve_two_folds_and_stability() {
+        let eps = 0.2;
+        let family = GelfandFamily { eps };
+        let opts = ArclengthOptions {
+            max_folds: Some(2),
+            ..tight()
+        };
+        let t = std::time::Instant::now();
+        let branch = arclength(&family, bratu_start(), 0.0, 1.0, &opts, |p| {
+            print_point(p);
+            ControlFlow::Continue(())
+        })
+        .unwrap();
+        let elapsed = t.elapsed();
+        eprintln!(
+            "Gelfand: {:?} {:?} in {elapsed:?}",
+            branch.stop, branch.folds
+        );
+        assert_eq!(branch.stop, StopReason::MaxFolds);
+        assert_eq!(branch.folds.len(), 2);
+        let (upper, lower) = (branch.folds[0], branch.folds[1]);
+        assert_eq!(upper.kind, FoldKind::Maximum);
+        assert_eq!(lower.kind, FoldKind::Minimum);
+        // References by shooting: RK4 at h = 2e-4 and 1e-4 agree to ~1e-13 (4th order: the
+        // error of the finer one is below 1e-13); the golden section's α-tolerance 1e-7 costs
+        // ~|λ''| 1e-14 in λ.
+        let t = std::time::Instant::now();
+        let ref_upper = gelfand_fold(eps, 1.0, 5.0, true, 1e-4);
+        let ref_lower = gelfand_fold(eps, 8.0, 30.0, false, 1e-4);
+        let coarse_upper = gelfand_fold(eps, 1.0, 5.0, true, 2e-4);
+        let coarse_lower = gelfand_fold(eps, 8.0, 30.0, false, 2e-4);
+        eprintln!(
+            "shooting: upper {ref_upper:.15} ({:e}), lower {ref_lower:.15} ({:e}) in {:?}",
+            ref_upper - coarse_upper,
+            ref_lower - coarse_lower,
+            t.elapsed()
+        );
+        assert!((ref_upper - coarse_upper).abs() < 1e-11);
+        assert!((ref_lower - coarse_lower).abs() < 1e-11);
+        let (e1, e2) = (upper.lambda - ref_upper, lower.lambda - ref_lower);
+        eprintln!("Gelfand fold λ errors: upper {e1:e}, lower {e2:e}");
+        assert!(e1.abs() <= 1e-8 && e2.abs() <= 1e-8, "{e1:e} {e2:e}");
+        check_points(&family, &branch);
+        // Stability 0 → 1 → 0 with D = ∫ G(y), G' = F (Gauss–Legendre on [0, y]); the Sturm
+        // count of −φ'' − λ F'(y) φ agrees at every point away from the folds.
+        let gl = [
+            (0.1488743389816312, 0.2955242247147529),
+            (0.4333953941292472, 0.2692667193099963),
+            (0.6794095682990244, 0.2190863625159820),
+            (0.8650633666889845, 0.1494513491505806),
+            (0.9739065285171717, 0.0666713443086881),
+        ];
+        let big_g = |y: f64| {
+            gl.iter()
+                .map(|&(x, w)| {
+                    w * 0.5
+                        * y
+                        * (gelfand_f(eps, 0.5 * y * (1.0 + x))
+                            + gelfand_f(eps, 0.5 * y * (1.0 - x)))
+                })
+                .sum::<f64>()
+        };
+        let d = |p: &BranchPoint| integrate(&p.solution, |y| big_g(y[0]));
+        let index = unstable_directions(&branch, d, 0).unwrap();
+        let dfdy = |y: f64| gelfand_f(eps, y) / (1.0 + eps * y).powi(2);
+        for (i, (p, &u)) in branch.points.iter().zip(&index).enumerate() {
+            // A fold point counts the smaller index of its sides (its zero eigenvalue is not
+            // counted).
+            let expected = usize::from(i > upper.point_index && i < lower.point_index);
+            assert_eq!(u, expected, "point {i} at λ = {}", p.lambda);
+            let (zeros, end) = sturm_count(&p.solution, p.lambda, dfdy);
+            if !p.is_fold && end > 1e-3 {
+                assert_eq!(zeros, u, "Sturm count at point {i}, λ = {}", p.lambda);
+            }
+        }
+        assert!(index.last() == Some(&0) && !branch.points.last().unwrap().is_fold);
     }
 }
