@@ -1,8 +1,9 @@
 //! Pseudo-arclength continuation: following a [`Family`] through limit points (folds) in `λ`.
 //!
-//! Natural-parameter continuation ([`crate::continuation`]) steps in `λ` and must stop at a
-//! fold, where the branch turns back and the Newton matrix at fixed `λ` is singular. Here the
-//! branch is parametrized by its pseudo-arclength `σ` instead, with `λ` one more unknown.
+//! Natural-parameter continuation ([`continuation`](mod@crate::continuation)) steps in `λ`
+//! and must stop at a fold, where the branch turns back and the Newton matrix at fixed `λ`
+//! is singular. Here the branch is parametrized by its pseudo-arclength `σ` instead, with
+//! `λ` one more unknown.
 //!
 //! # The augmented two-point problem
 //!
@@ -82,11 +83,19 @@
 //!
 //! The trace stops when `λ` leaves [`ArclengthOptions::lambda_bounds`] (landing exactly on
 //! the bound with a fixed-`λ` corrector from the tangent predictor when that converges
-//! and passes the admissibility and path-defect checks, [`StopReason::LambdaBound`]), after
+//! and passes the admissibility and path-defect checks, [`StopReason::LambdaBound`]; else
+//! the last point inside stays the last). A step across a fold leaves the bounds if its end
+//! or the located fold is outside. If the fold is outside, the trace lands from the point
+//! before the fold (the bound is crossed on that side); if only the end is, the fold is
+//! kept and the trace lands from the end, backwards along its tangent. The trace also stops
+//! after
 //! [`ArclengthOptions::max_points`] points, after [`ArclengthOptions::max_folds`] folds (with
 //! the point past the last one), at [`ArclengthOptions::stop_after_arclength`] (the last step
-//! is shortened to land on it), or when the callback returns
-//! [`ControlFlow::Break`].
+//! is shortened to land on it), or when the callback returns [`ControlFlow::Break`].
+//!
+//! Mesh refinement only inserts nodes, so a point's mesh is the union of the meshes the
+//! branch needed up to it (as in [`continuation`](mod@crate::continuation)); a long trace
+//! through regions needing fine meshes carries them on.
 //!
 //! # Stability
 //!
@@ -108,8 +117,13 @@
 //! The stepping, fold location, bounds and bookkeeping ([`trace`]) are written once for any
 //! [`ArcPath`]: a branch of discrete problems that can make a start point, take an augmented
 //! step of given `Δσ` from a point (with the tangent at the new point), land on a given `λ`,
-//! and measure a step's path defect. [`arclength`] traces a [`Family`] of two-point problems;
-//! a family of multi-segment problems needs only its own [`ArcPath`].
+//! and measure a step's path defect. [`arclength`] traces a [`Family`] of two-point problems
+//! ([`FamilyArc`]); a family of multi-segment problems needs only its own [`ArcPath`]: the
+//! same augmented problem per segment (`ξ` one more state in each, continuous across the
+//! segment junctions, `ξ = 0` at the first segment's start and the arclength row at the last
+//! segment's end; `λ` one more global parameter), its tangent the `Δσ`-sensitivity of the
+//! multi-segment linearization, and the path defect of [`crate::multiseg`]'s continuation
+//! plus the `λ` term.
 
 use std::cell::RefCell;
 use std::ops::ControlFlow;
@@ -1694,7 +1708,7 @@ mod tests {
         let gl = [
             (0.1488743389816312, 0.2955242247147529),
             (0.4333953941292472, 0.2692667193099963),
-            (0.6794095682990244, 0.2190863625159820),
+            (0.6794095682990244, 0.219086362515982),
             (0.8650633666889845, 0.1494513491505806),
             (0.9739065285171717, 0.0666713443086881),
         ];
@@ -1722,5 +1736,317 @@ mod tests {
             }
         }
         assert!(index.last() == Some(&0) && !branch.points.last().unwrap().is_fold);
+    }
+
+    /// y'' + eʸ = 0, y'(0) = 0, y(1) = λ: `λ` only in a boundary condition. Solutions
+    /// y = ln(2c²) − 2 ln cosh(cs) with λ(c) = ln 2 + 2 ln(c / cosh c), which has its maximum
+    /// (the fold) at c tanh c = 1.
+    struct EdgeValue {
+        lambda: f64,
+    }
+    impl BvpProblem for EdgeValue {
+        fn n_states(&self) -> usize {
+            2
+        }
+        fn n_params(&self) -> usize {
+            0
+        }
+        fn n_left(&self) -> usize {
+            1
+        }
+        fn rhs(&self, _s: f64, y: &[f64], _p: &[f64], f: &mut [f64]) {
+            f[0] = y[1];
+            f[1] = -y[0].exp();
+        }
+        fn rhs_jacobian(&self, _s: f64, y: &[f64], _p: &[f64], j: &mut [f64], _jp: &mut [f64]) {
+            j[1] = 1.0;
+            j[2] = -y[0].exp();
+        }
+        fn bc_left(&self, ya: &[f64], _p: &[f64], g: &mut [f64]) {
+            g[0] = ya[1];
+        }
+        fn bc_left_jacobian(&self, _ya: &[f64], _p: &[f64], gy: &mut [f64], _gp: &mut [f64]) {
+            gy[1] = 1.0;
+        }
+        fn bc_right(&self, yb: &[f64], _p: &[f64], g: &mut [f64]) {
+            g[0] = yb[0] - self.lambda;
+        }
+        fn bc_right_jacobian(&self, _yb: &[f64], _p: &[f64], gy: &mut [f64], _gp: &mut [f64]) {
+            gy[0] = 1.0;
+        }
+    }
+    struct EdgeValueDlambda;
+    impl DataDerivative for EdgeValueDlambda {
+        fn rhs_dq(&self, _s: f64, _y: &[f64], _p: &[f64], _out: &mut [f64]) {}
+        fn bc_left_dq(&self, _ya: &[f64], _p: &[f64], _out: &mut [f64]) {}
+        fn bc_right_dq(&self, _yb: &[f64], _p: &[f64], out: &mut [f64]) {
+            out[0] = -1.0;
+        }
+    }
+    struct EdgeValueFamily;
+    impl Family for EdgeValueFamily {
+        type Problem = EdgeValue;
+        type Derivative = EdgeValueDlambda;
+        fn problem(&self, lambda: f64) -> EdgeValue {
+            EdgeValue { lambda }
+        }
+        fn derivative(&self, _lambda: f64) -> EdgeValueDlambda {
+            EdgeValueDlambda
+        }
+    }
+    fn edge_lambda(c: f64) -> f64 {
+        2.0f64.ln() + 2.0 * (c / c.cosh()).ln()
+    }
+    fn edge_exact(c: f64, s: f64) -> f64 {
+        (2.0 * c * c).ln() - 2.0 * (c * s).cosh().ln()
+    }
+
+    #[test]
+    fn fold_of_a_boundary_condition() {
+        let mut c_fold = 1.2f64;
+        for _ in 0..50 {
+            c_fold -=
+                (c_fold * c_fold.tanh() - 1.0) / (c_fold.tanh() + c_fold / c_fold.cosh().powi(2));
+        }
+        let fold_exact = edge_lambda(c_fold);
+        let c0 = 0.5;
+        let x = uniform(0.0, 1.0, 21);
+        let y = x
+            .iter()
+            .flat_map(|&s| [edge_exact(c0, s), -2.0 * c0 * (c0 * s).tanh()])
+            .collect();
+        let start = Solution::guess(x, y, vec![], 2).unwrap();
+        let lambda0 = edge_lambda(c0);
+        let opts = ArclengthOptions {
+            stop_after_arclength: 3.0,
+            ..tight()
+        };
+        let t = std::time::Instant::now();
+        let branch = arclength(&EdgeValueFamily, start, lambda0, 1.0, &opts, |p| {
+            print_point(p);
+            ControlFlow::Continue(())
+        })
+        .unwrap();
+        eprintln!(
+            "edge value: {:?} {:?} in {:?}",
+            branch.stop,
+            branch.folds,
+            t.elapsed()
+        );
+        assert_eq!(branch.stop, StopReason::Arclength);
+        assert_eq!(branch.folds.len(), 1);
+        let fold = branch.folds[0];
+        let err = fold.lambda - fold_exact;
+        eprintln!("edge-value fold λ {} error {err:e}", fold.lambda);
+        assert!(err.abs() <= 1e-8, "{err:e}");
+        // At the fold, y(0) = ln(2c²) with c tanh c = 1.
+        let y0 = branch.points[fold.point_index].solution.eval(0.0)[0];
+        assert!((y0 - edge_exact(c_fold, 0.0)).abs() < 1e-7, "y(0) = {y0}");
+        // The last point is past the fold (c > c_f): against the closed form.
+        let last = branch.points.last().unwrap();
+        assert!(last.dlambda_dsigma < 0.0);
+        let (mut lo, mut hi) = (c_fold, 20.0);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if edge_lambda(mid) > last.lambda {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let c = 0.5 * (lo + hi);
+        let e = (0..=50)
+            .map(|i| i as f64 / 50.0)
+            .map(|s| (last.solution.eval(s)[0] - edge_exact(c, s)).abs())
+            .fold(0.0, f64::max);
+        eprintln!(
+            "edge value past the fold: λ = {}, c = {c}, error {e:e}",
+            last.lambda
+        );
+        assert!(c > c_fold + 0.3 && e < 1e-9, "c = {c}, error {e:e}");
+        check_points(&EdgeValueFamily, &branch);
+    }
+
+    fn lower_error(p: &BranchPoint) -> f64 {
+        (0..=50)
+            .map(|i| i as f64 / 50.0)
+            .map(|s| (p.solution.eval(s)[0] - bratu_exact(p.lambda, false, s)).abs())
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn traces_stop_on_lambda_bounds() {
+        // Up the lower branch to λ = 2: landed exactly, on the lower branch.
+        let opts = ArclengthOptions {
+            lambda_bounds: (-1.0, 2.0),
+            ..tight()
+        };
+        let branch = arclength(&BratuFamily, bratu_start(), 0.0, 1.0, &opts, |_| {
+            ControlFlow::Continue(())
+        })
+        .unwrap();
+        assert_eq!(
+            branch.stop,
+            StopReason::LambdaBound {
+                bound: 2.0,
+                landed: true
+            }
+        );
+        assert!(branch.folds.is_empty());
+        let n = branch.points.len();
+        let (last, before) = (&branch.points[n - 1], &branch.points[n - 2]);
+        assert_eq!(last.lambda, 2.0);
+        assert!(last.arclength > before.arclength && before.lambda < 2.0);
+        assert!(last.dlambda_dsigma > 0.0);
+        assert!(lower_error(last) < 1e-10, "{:e}", lower_error(last));
+        // Its arclength is the pseudo-arclength projection on the previous tangent: the
+        // chord length to within the curvature's second-order term.
+        let chord = (last.lambda - before.lambda) / before.dlambda_dsigma;
+        assert!((last.arclength - before.arclength - chord).abs() < 0.05 * chord);
+        check_points(&BratuFamily, &branch);
+
+        // Down from λ = 0 (y < 0 for λ < 0) to λ = −0.5.
+        let opts = ArclengthOptions {
+            lambda_bounds: (-0.5, 10.0),
+            ..tight()
+        };
+        let branch = arclength(&BratuFamily, bratu_start(), 0.0, -1.0, &opts, |_| {
+            ControlFlow::Continue(())
+        })
+        .unwrap();
+        assert_eq!(
+            branch.stop,
+            StopReason::LambdaBound {
+                bound: -0.5,
+                landed: true
+            }
+        );
+        let last = branch.points.last().unwrap();
+        assert_eq!(last.lambda, -0.5);
+        assert!(last.dlambda_dsigma < 0.0 && last.solution.eval(0.5)[0] < 0.0);
+        check_points(&BratuFamily, &branch);
+
+        // A bound just below the fold (λ_f − 1.3e-4): the trace must not pass the fold; it
+        // stops at the bound on the lower branch. (The step from λ = 3.45 crosses the fold
+        // and ends at λ = 3.51369 < hi, inside the bounds: the located fold is outside, and
+        // the trace lands from the point before it.)
+        let hi = 3.5137;
+        let opts = ArclengthOptions {
+            lambda_bounds: (-1.0, hi),
+            ..tight()
+        };
+        let branch = arclength(&BratuFamily, bratu_start(), 0.0, 1.0, &opts, |_| {
+            ControlFlow::Continue(())
+        })
+        .unwrap();
+        eprintln!("bound below the fold: {:?}", branch.stop);
+        assert!(branch.folds.is_empty());
+        assert!(matches!(branch.stop, StopReason::LambdaBound { bound, .. } if bound == hi));
+        let last = branch.points.last().unwrap();
+        assert!(last.lambda <= hi && last.dlambda_dsigma > 0.0);
+        assert!(lower_error(last) < 1e-9, "{:e}", lower_error(last));
+    }
+
+    #[test]
+    fn callback_and_point_limits_stop_the_trace() {
+        let mut seen = Vec::new();
+        let branch = arclength(&BratuFamily, bratu_start(), 0.0, 1.0, &tight(), |p| {
+            seen.push(p.lambda);
+            if seen.len() == 3 {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        })
+        .unwrap();
+        assert_eq!(branch.stop, StopReason::Callback);
+        assert_eq!(branch.points.len(), 3);
+        let lambdas: Vec<f64> = branch.points.iter().map(|p| p.lambda).collect();
+        assert_eq!(lambdas, seen);
+        assert!(lambdas[0] == 0.0 && lambdas[1] > 0.0 && lambdas[2] > lambdas[1]);
+
+        let opts = ArclengthOptions {
+            max_points: 4,
+            ..tight()
+        };
+        let branch = arclength(&BratuFamily, bratu_start(), 0.0, 1.0, &opts, |_| {
+            ControlFlow::Continue(())
+        })
+        .unwrap();
+        assert_eq!(branch.stop, StopReason::MaxPoints);
+        assert_eq!(branch.points.len(), 4);
+    }
+
+    /// Bratu, with solutions admissible only up to λ = 1 (standing in for a physical limit
+    /// the trace cannot step past).
+    struct Capped;
+    impl Family for Capped {
+        type Problem = Bratu;
+        type Derivative = BratuDlambda;
+        fn problem(&self, lambda: f64) -> Bratu {
+            Bratu { lambda }
+        }
+        fn derivative(&self, _lambda: f64) -> BratuDlambda {
+            BratuDlambda
+        }
+        fn admissible(&self, lambda: f64, _sol: &Solution) -> bool {
+            lambda <= 1.0
+        }
+    }
+
+    #[test]
+    fn a_step_below_the_minimum_is_an_error_saying_where() {
+        let opts = ArclengthOptions {
+            initial_step: 0.2,
+            min_step: 0.05,
+            ..Default::default()
+        };
+        let err = arclength(&Capped, bratu_start(), 0.0, 1.0, &opts, |_| {
+            ControlFlow::Continue(())
+        })
+        .unwrap_err();
+        let text = err.to_string();
+        match err {
+            ArclengthError::Stalled {
+                lambda,
+                arclength,
+                step,
+                cause,
+                branch,
+            } => {
+                // The last accepted point is within one minimum step (in λ, λ̇ < 1) of λ = 1.
+                assert!((1.0 - opts.min_step..=1.0).contains(&lambda), "{lambda}");
+                assert_eq!(step, opts.min_step);
+                assert_eq!(cause, BvpError::Inadmissible);
+                let last = branch.points.last().unwrap();
+                assert_eq!((last.lambda, last.arclength), (lambda, arclength));
+                assert!(arclength > 1.0);
+                assert!(text.contains("stalled at λ = ") && text.contains("arclength"));
+            }
+            other => panic!("{other}"),
+        }
+        // Inconsistent input is refused before any solve.
+        for (direction, opts) in [
+            (0.0, ArclengthOptions::default()),
+            (
+                1.0,
+                ArclengthOptions {
+                    lambda_bounds: (1.0, 2.0),
+                    ..Default::default()
+                },
+            ),
+            (
+                1.0,
+                ArclengthOptions {
+                    min_step: 1.0,
+                    ..Default::default()
+                },
+            ),
+        ] {
+            let r = arclength(&BratuFamily, bratu_start(), 0.0, direction, &opts, |_| {
+                ControlFlow::Continue(())
+            });
+            assert!(matches!(r, Err(ArclengthError::Invalid(_))), "{r:?}");
+        }
     }
 }
