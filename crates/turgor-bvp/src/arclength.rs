@@ -1207,6 +1207,74 @@ impl<F: Family> ArcPath for FamilyArc<'_, F> {
     }
 }
 
+/// The same point of a branch on another mesh: the solution on `mesh` (a refinement of the
+/// point's mesh, e.g. its bisection) of the augmented problem with `Δσ = 0` about `point`
+/// itself, i.e. the point of the discrete branch on `mesh` in the hyperplane through `point`
+/// normal to its tangent (inner product with `w_λ = lambda_weight`, that of the trace).
+/// Returns its `λ` and its solution of `family.problem(λ)`.
+///
+/// Unlike a re-solve at fixed `λ`, this is well posed at and near a fold (where the branch on
+/// the new mesh may not reach the point's `λ` at all): a branch point's error estimate comes
+/// from it (the difference of the outputs, `λ` included, between the two meshes).
+pub fn resolve_on_mesh<F: Family>(
+    family: &F,
+    point: &BranchPoint,
+    lambda_weight: f64,
+    mesh: Vec<f64>,
+    opts: &SolverOptions,
+) -> Result<(f64, Solution), BvpError> {
+    let sol = &point.solution;
+    let (n, nodes) = (sol.n, sol.nodes());
+    // The tangent's node slopes `f_y ẏ + f_p ṗ + f_λ λ̇` (for its Hermite interpolant).
+    let problem = family.problem(point.lambda);
+    let k = problem.n_params();
+    let mut jy = vec![0.0; nodes * n * n];
+    let mut jp = vec![0.0; nodes * n * k];
+    problem.rhs_jacobian_batch(&sol.x, &sol.y, &sol.p, &mut jy, &mut jp);
+    let mut fl = vec![0.0; nodes * n];
+    family
+        .derivative(point.lambda)
+        .rhs_dq_batch(&sol.x, &sol.y, &sol.p, &mut fl);
+    let (dy, dp, dl) = (&point.tangent.dy, &point.tangent.dp, point.dlambda_dsigma);
+    let mut df = vec![0.0; nodes * n];
+    for i in 0..nodes {
+        for r in 0..n {
+            let row = i * n * n + r * n;
+            let mut v = dl * fl[i * n + r];
+            v += (0..n).map(|c| jy[row + c] * dy[i * n + c]).sum::<f64>();
+            v += (0..k)
+                .map(|c| jp[i * n * k + r * k + c] * dp[c])
+                .sum::<f64>();
+            df[i * n + r] = v;
+        }
+    }
+    let base = Base {
+        sol,
+        dy,
+        df: &df,
+        dp,
+        lambda: point.lambda,
+        dl,
+        lambda_weight,
+    };
+    let aug = Augmented::new(family, base, 0.0);
+    let guess = aug.predictor()?.resample(mesh);
+    let fine = crate::solver::solve_fixed_mesh(&aug, guess, opts)?;
+    let lambda = fine.p[k];
+    Ok((
+        lambda,
+        Solution {
+            y: drop_xi(&fine.y, n),
+            f: drop_xi(&fine.f, n),
+            p: fine.p[..k].to_vec(),
+            n,
+            x: fine.x,
+            max_residual: fine.max_residual,
+            newton_iterations: fine.newton_iterations,
+        },
+    ))
+}
+
 /// Trace the branch of `family` through `(λ₀, start)` by pseudo-arclength continuation,
 /// first in the direction `sign(direction)` of `λ` (module documentation), calling
 /// `on_point` with each point added (the start first; [`ControlFlow::Break`] stops the trace

@@ -5,8 +5,8 @@ use crate::Mode;
 use serde_json::{Map, Value};
 use std::io::Write;
 use turgor::equilibrium::Shape;
-use turgor::validity::Warning;
 use turgor::folds::{FoldKind, Trace, Vary};
+use turgor::validity::Warning;
 use turgor::{Closure, Equilibrium, Variant};
 
 /// Keys that are dimensional (SI): reported for config-file cells only.
@@ -386,7 +386,10 @@ pub fn write_trace_csv(w: &mut dyn Write, trace: &Trace, mode: Mode) -> std::io:
             .collect();
         rec.push(format!("{:e}", p.arclength));
         rec.push(fold_text(p.fold).into());
-        rec.push(p.unstable_directions.map_or(String::new(), |n| n.to_string()));
+        rec.push(
+            p.unstable_directions
+                .map_or(String::new(), |n| n.to_string()),
+        );
         rec.push(warnings_text(&p.equilibrium.warnings()));
         wr.write_record(rec).map_err(csv_io)?;
     }

@@ -99,7 +99,9 @@ pub fn run_trace(args: TraceArgs) -> Result<(), CliError> {
     turgor::error::require_finite("--from", from)?;
     turgor::error::require_finite("--to", to)?;
     if from >= to {
-        return Err(InputError::Config(format!("--from ({from}) must be below --to ({to})")).into());
+        return Err(
+            InputError::Config(format!("--from ({from}) must be below --to ({to})")).into(),
+        );
     }
     if vary == Vary::Pressure && from < 0.0 {
         return Err(InputError::range("--from", from, "≥ 0 for --vary pressure").into());
@@ -173,7 +175,10 @@ pub fn run_trace(args: TraceArgs) -> Result<(), CliError> {
         note!("note: {n}");
     }
     if stop.load(Ordering::SeqCst) {
-        note!("interrupted (Ctrl-C): the {} states traced are written", t.points.len());
+        note!(
+            "interrupted (Ctrl-C): the {} states traced are written",
+            t.points.len()
+        );
     } else if !t.complete {
         note!("warning: {}", t.stop);
     }

@@ -31,10 +31,10 @@ use crate::model::{Datum, PHI};
 use crate::solve::{branch_equilibrium, loaded_state, Equilibrium, LoadFamily, SolveOptions};
 use crate::validity::Warning;
 use crate::walls::{Cell, Load};
+pub use turgor_bvp::arclength::FoldKind;
 use turgor_bvp::arclength::{
     arclength, unstable_directions, ArclengthError, ArclengthOptions, Branch, StopReason,
 };
-pub use turgor_bvp::arclength::FoldKind;
 
 /// The load a trace varies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -249,8 +249,13 @@ fn follow_branch(
     };
     let mut count = 0;
     let mut stopped = None;
-    let traced = arclength(family, start, lambda0, direction, &aopts, |pt| {
-        match on_point(count, pt.lambda / scale) {
+    let traced = arclength(
+        family,
+        start,
+        lambda0,
+        direction,
+        &aopts,
+        |pt| match on_point(count, pt.lambda / scale) {
             Ok(()) => {
                 count += 1;
                 ControlFlow::Continue(())
@@ -259,8 +264,8 @@ fn follow_branch(
                 stopped = Some(e);
                 ControlFlow::Break(())
             }
-        }
-    });
+        },
+    );
     Ok(match traced {
         Ok(branch) if branch.stop == StopReason::Callback => {
             let why = stopped.map_or_else(|| "stopped".to_string(), |e| e.to_string());
@@ -363,11 +368,26 @@ fn assemble(
     stop: String,
     complete: bool,
 ) -> Result<Trace, Error> {
-    use turgor_bvp::Family;
+    let (mut stop, mut complete) = (stop, complete);
     let mut points = Vec::with_capacity(branch.points.len());
     for pt in &branch.points {
-        let model = family.problem(pt.lambda);
-        let equilibrium = branch_equilibrium(cell, &model, &pt.solution, &opts.solve)?;
+        let equilibrium = match branch_equilibrium(cell, family, pt, &opts.solve) {
+            Ok(eq) => eq,
+            // The first state without outputs ends the trace (the branch runs into a
+            // singular geometry, e.g. |φ| → π/2 where the closing relations divide by cos φ).
+            Err(e) if !points.is_empty() => {
+                stop = format!(
+                    "the state at {} = {:.6e} has no reliable outputs ({e}); the branch \
+                     approaches a singular geometry (|φ| = {:.6} → π/2: lateral walls lying flat)",
+                    opts.vary.name(),
+                    pt.lambda / scale,
+                    pt.solution.p[PHI].abs()
+                );
+                complete = false;
+                break;
+            }
+            Err(e) => return Err(e),
+        };
         points.push(TracePoint {
             load_hat: pt.lambda / scale,
             arclength: pt.arclength,
@@ -377,7 +397,8 @@ fn assemble(
         });
     }
     let mut folds = Vec::with_capacity(branch.folds.len());
-    for f in &branch.folds {
+    let evaluated = points.len();
+    for f in branch.folds.iter().filter(|f| f.point_index < evaluated) {
         let p = &mut points[f.point_index];
         p.fold = Some(f.kind);
         folds.push(Fold {

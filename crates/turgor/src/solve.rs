@@ -10,6 +10,7 @@ use crate::flaccid::{flaccid_guess, flaccid_state, natural_curvatures};
 use crate::model::{CellModel, Datum, ModelDerivative, PHI, T, W};
 use crate::symmetric::{mirror_stages, reflect, HalfCellModel, HalfDerivative, MomentResponse};
 use crate::walls::{Cell, Load};
+use turgor_bvp::arclength::BranchPoint;
 use turgor_bvp::continuation::MAX_PATH_DEFECT;
 use turgor_bvp::mirk6::Linearization6;
 use turgor_bvp::{
@@ -427,6 +428,16 @@ trait Discretization {
     /// The full solution's scheme, stages and second derivatives, from a solution's
     /// linearization.
     fn full_data<L: Linearized>(&self, lin: &L) -> SolutionData;
+    /// The solution on the bisected mesh of `coarse` that the error estimate compares it
+    /// with, and its linearization: by default the re-solve at the same load.
+    fn refine<L: Linearized>(
+        &self,
+        coarse: &Solution,
+        opts: &SolveOptions,
+    ) -> Result<(Solution, L), turgor_bvp::BvpError> {
+        let guess = coarse.resample(coarse.bisected_mesh());
+        L::solve_fixed_mesh(self.problem(), guess, &opts.solver())
+    }
     /// The moduli at `μ = 0` of a solution `sol` (its full solution: `full`, of enclosed area
     /// `area`, with stages `full_stages`), with `sol`'s factored Newton matrix.
     /// `residual`: the adapted mesh's RMS residual, for error messages.
@@ -535,20 +546,45 @@ impl Discretization for MirroredCell {
 
 /// A state on a branch traced through folds ([`crate::folds`]): the whole cell, without the
 /// moduli (at a fold the Newton matrix at fixed load is singular and `dκ/dμ`, `dA/dp` are
-/// infinite).
-struct BranchCell(CellModel);
+/// infinite), its error estimate from the same point of the branch on the bisected mesh
+/// ([`turgor_bvp::arclength::resolve_on_mesh`]: at a fold the bisected mesh's branch may not
+/// reach the coarse mesh's load).
+struct BranchCell<'a> {
+    model: CellModel,
+    family: &'a LoadFamily,
+    point: &'a BranchPoint,
+}
 
-impl Discretization for BranchCell {
+impl Discretization for BranchCell<'_> {
     type Problem = CellModel;
     const WALLS: &'static [(usize, f64)] = BOTH_WALLS;
     fn problem(&self) -> &CellModel {
-        &self.0
+        &self.model
     }
     fn full_solution(&self, sol: &Solution) -> Solution {
         sol.clone()
     }
     fn full_data<L: Linearized>(&self, lin: &L) -> SolutionData {
-        SolutionData::of(lin, &self.0)
+        SolutionData::of(lin, &self.model)
+    }
+    fn refine<L: Linearized>(
+        &self,
+        coarse: &Solution,
+        opts: &SolveOptions,
+    ) -> Result<(Solution, L), turgor_bvp::BvpError> {
+        // The branch's points are 4th-order collocation solutions (`branch_equilibrium`).
+        debug_assert_eq!(L::SCHEME.order, 4);
+        let (lambda, fine) = turgor_bvp::arclength::resolve_on_mesh(
+            self.family,
+            self.point,
+            1.0,
+            coarse.bisected_mesh(),
+            &opts.solver(),
+        )?;
+        // The load moves by the discretization error (|Δλ| is part of the estimate, through
+        // the outputs it moves); the outputs are those of the bisected mesh's solution.
+        let lin = L::new(&self.family.problem(lambda), &fine)?;
+        Ok((fine, lin))
     }
     fn moduli<L: Linearized>(
         &self,
@@ -563,15 +599,27 @@ impl Discretization for BranchCell {
     }
 }
 
-/// The outputs of a converged whole-cell state `sol` of `model` (adapted mesh) on a branch
-/// traced through folds: those of [`solve`] with their error estimate, without the moduli.
+/// The outputs of a point of a branch of `family` traced through folds: those of [`solve`]
+/// from the 4th-order scheme, without the moduli, with the error estimate of the same point
+/// of the branch on the bisected mesh(es).
 pub(crate) fn branch_equilibrium(
     cell: &Cell,
-    model: &CellModel,
-    sol: &Solution,
+    family: &LoadFamily,
+    point: &BranchPoint,
     opts: &SolveOptions,
 ) -> Result<Equilibrium, Error> {
-    evaluate(cell, model, &BranchCell(*model), sol, None, opts)
+    use turgor_bvp::Family;
+    let model = family.problem(point.lambda);
+    let opts = SolveOptions {
+        order: Order::Fourth,
+        ..*opts
+    };
+    let disc = BranchCell {
+        model,
+        family,
+        point,
+    };
+    evaluate(cell, &model, &disc, &point.solution, None, &opts)
 }
 
 /// The converged whole-cell state of `cell` under `load` on the adapted mesh, and its model:
@@ -823,9 +871,7 @@ fn evaluate_with<D: Discretization, L: Linearized>(
     let divisor = ((1u32 << L::SCHEME.order) - 1) as f64 / 3.0;
     let mut coarse_out = measure(coarse, coarse_lin)?;
     let (fine_out, error_estimate) = loop {
-        let guess = coarse_out.0.resample(coarse_out.0.bisected_mesh());
-        let (fine, mut lin) =
-            L::solve_fixed_mesh(disc.problem(), guess, &opts.solver()).map_err(&fail)?;
+        let (fine, mut lin) = disc.refine::<L>(&coarse_out.0, opts).map_err(&fail)?;
         let fine_out = measure(fine, &mut lin)?;
         let estimate = difference(&coarse_out, &fine_out) / divisor;
         if estimate <= opts.error_tol || 2 * fine_out.0.nodes() > opts.max_nodes {
@@ -1415,6 +1461,7 @@ mod tests {
         WholeCell(model)
             .moduli(&sol, &sol, &data.stages, area, &mut lin, 0.0)
             .unwrap()
+            .expect("the whole cell has moduli at μ = 0")
     }
 
     #[test]
