@@ -1216,11 +1216,17 @@ impl<F: Family> ArcPath for FamilyArc<'_, F> {
 /// Unlike a re-solve at fixed `λ`, this is well posed at and near a fold (where the branch on
 /// the new mesh may not reach the point's `λ` at all): a branch point's error estimate comes
 /// from it (the difference of the outputs, `λ` included, between the two meshes).
+///
+/// With `fold` set, `point` is a located fold and the fold of the branch on `mesh` is
+/// located instead (the hyperplane point lies off it by the fold's shift along the branch,
+/// which would leave `λ` in error by `λ̈ δσ²/2`): regula falsi (Illinois) on `λ̇(Δσ) = 0` over
+/// the augmented problems about `point` on `mesh`, until `|λ̇| ≤ fold_tol` (unit tangent).
 pub fn resolve_on_mesh<F: Family>(
     family: &F,
     point: &BranchPoint,
     lambda_weight: f64,
     mesh: Vec<f64>,
+    fold: Option<f64>,
     opts: &SolverOptions,
 ) -> Result<(f64, Solution), BvpError> {
     let sol = &point.solution;
@@ -1248,7 +1254,7 @@ pub fn resolve_on_mesh<F: Family>(
             df[i * n + r] = v;
         }
     }
-    let base = Base {
+    let base = || Base {
         sol,
         dy,
         df: &df,
@@ -1257,21 +1263,124 @@ pub fn resolve_on_mesh<F: Family>(
         dl,
         lambda_weight,
     };
-    let aug = Augmented::new(family, base, 0.0);
-    let guess = aug.predictor()?.resample(mesh);
-    let fine = crate::solver::solve_fixed_mesh(&aug, guess, opts)?;
-    let lambda = fine.p[k];
-    Ok((
-        lambda,
-        Solution {
+    // The augmented solution at `Δσ = ds` on `mesh` and its unit tangent's `λ̇`.
+    let solve_at = |ds: f64, guess: Option<Solution>| -> Result<(Solution, f64), BvpError> {
+        let aug = Augmented::new(family, base(), ds);
+        let guess = match guess {
+            Some(g) => g,
+            None => aug.predictor()?.resample(mesh.clone()),
+        };
+        let (fine, mut lin) = crate::solver::solve_fixed_mesh_linearized(&aug, guess, opts)?;
+        let (sens, stages) = lin.sensitivity_with_stages(&aug, &StepDerivative { nr: aug.nr });
+        let raw = RawTangent {
+            dy: drop_xi(&sens.dy, n),
+            df: drop_xi(&stages.f_nodes, n),
+            dp: sens.dp[..k].to_vec(),
+            dl: sens.dp[k],
+        };
+        let state = Solution {
             y: drop_xi(&fine.y, n),
             f: drop_xi(&fine.f, n),
             p: fine.p[..k].to_vec(),
             n,
-            x: fine.x,
+            x: fine.x.clone(),
             max_residual: fine.max_residual,
             newton_iterations: fine.newton_iterations,
-        },
+        };
+        let unit = raw.into_point(fine.p[k], state, None, lambda_weight, 1.0)?;
+        Ok((fine, unit.dlambda))
+    };
+    let finish = |aug: Solution| {
+        (
+            aug.p[k],
+            Solution {
+                y: drop_xi(&aug.y, n),
+                f: drop_xi(&aug.f, n),
+                p: aug.p[..k].to_vec(),
+                n,
+                x: aug.x,
+                max_residual: aug.max_residual,
+                newton_iterations: aug.newton_iterations,
+            },
+        )
+    };
+    let (at0, f0) = solve_at(0.0, None)?;
+    let Some(fold_tol) = fold else {
+        return Ok(finish(at0));
+    };
+    if f0.abs() <= fold_tol {
+        return Ok(finish(at0));
+    }
+    // Bracket the fine mesh's fold: it lies a short way along the branch, on the side where
+    // λ̇ changes sign (λ̇ is linear in Δσ near a simple fold; the coarse fold's own curvature
+    // gives the scale, a first secant step from a trial step of 1e-3 of the point's scale).
+    let trial = 1e-3;
+    let (at1, f1) = solve_at(trial, Some(at0.clone()))?;
+    let slope = (f1 - f0) / trial;
+    if !(slope.is_finite() && slope != 0.0) {
+        return Err(BvpError::Invalid(
+            "the fold on the refined mesh could not be bracketed".into(),
+        ));
+    }
+    let mut guess_ds = -f0 / slope;
+    let (mut a, mut fa, mut sa) = (0.0, f0, at0);
+    let (mut b, mut fb, mut sb) = (trial, f1, at1);
+    // Expand until the sign changes (at most a few secant steps).
+    for _ in 0..8 {
+        if fa * fb <= 0.0 {
+            break;
+        }
+        let (s, f) = solve_at(guess_ds, Some(sb.clone()))?;
+        a = b;
+        fa = fb;
+        sa = sb;
+        b = guess_ds;
+        fb = f;
+        sb = s;
+        if fb.abs() <= fold_tol {
+            return Ok(finish(sb));
+        }
+        guess_ds = b - fb * (b - a) / (fb - fa);
+    }
+    if fa * fb > 0.0 {
+        return Err(BvpError::Invalid(
+            "the fold on the refined mesh could not be bracketed".into(),
+        ));
+    }
+    let (mut lo, mut flo, mut slo, mut hi, mut fhi) = if a < b {
+        (a, fa, sa, b, fb)
+    } else {
+        (b, fb, sb.clone(), a, fa)
+    };
+    let mut side = 0i8;
+    for _ in 0..MAX_FOLD_ITERATIONS {
+        let mut c = (lo * fhi - hi * flo) / (fhi - flo);
+        if !(c > lo && c < hi) {
+            c = 0.5 * (lo + hi);
+        }
+        let (sc, fc) = solve_at(c, Some(slo.clone()))?;
+        if fc.abs() <= fold_tol || (hi - lo) <= FOLD_SIGMA_TOL * (1.0 + c.abs()) {
+            return Ok(finish(sc));
+        }
+        if fc * fhi > 0.0 {
+            hi = c;
+            fhi = fc;
+            if side == -1 {
+                flo *= 0.5;
+            }
+            side = -1;
+        } else {
+            lo = c;
+            flo = fc;
+            slo = sc;
+            if side == 1 {
+                fhi *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    Err(BvpError::Invalid(
+        "the fold on the refined mesh was not located".into(),
     ))
 }
 

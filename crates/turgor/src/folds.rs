@@ -116,7 +116,8 @@ impl TraceOptions {
 /// One state of a traced branch.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TracePoint {
-    /// The varied load: `μ̂ = μ/(Ȳ L_L)` or `𝒫`.
+    /// The varied load: `μ̂ = μ/(Ȳ L_L)` or `𝒫` (that of [`Self::equilibrium`], the state on
+    /// the bisected mesh: within the error estimate of the trace's own value).
     pub load_hat: f64,
     /// Pseudo-arclength from the start (the continuation's inner product, docs/model.md §9.1).
     pub arclength: f64,
@@ -388,8 +389,14 @@ fn assemble(
             }
             Err(e) => return Err(e),
         };
+        // The reported state is the bisected mesh's (its load moved by the discretization
+        // error from the trace's `λ`).
+        let load_hat = match opts.vary {
+            Vary::Moment => equilibrium.moment_hat,
+            Vary::Pressure => equilibrium.pressure_hat,
+        };
         points.push(TracePoint {
-            load_hat: pt.lambda / scale,
+            load_hat,
             arclength: pt.arclength,
             fold: None,
             unstable_directions: None,

@@ -429,14 +429,16 @@ trait Discretization {
     /// linearization.
     fn full_data<L: Linearized>(&self, lin: &L) -> SolutionData;
     /// The solution on the bisected mesh of `coarse` that the error estimate compares it
-    /// with, and its linearization: by default the re-solve at the same load.
+    /// with, its linearization, and its model if the load moved (by default: the re-solve at
+    /// the same load, `None`).
+    #[allow(clippy::type_complexity)]
     fn refine<L: Linearized>(
         &self,
         coarse: &Solution,
         opts: &SolveOptions,
-    ) -> Result<(Solution, L), turgor_bvp::BvpError> {
+    ) -> Result<(Solution, L, Option<CellModel>), turgor_bvp::BvpError> {
         let guess = coarse.resample(coarse.bisected_mesh());
-        L::solve_fixed_mesh(self.problem(), guess, &opts.solver())
+        L::solve_fixed_mesh(self.problem(), guess, &opts.solver()).map(|(s, l)| (s, l, None))
     }
     /// The moduli at `μ = 0` of a solution `sol` (its full solution: `full`, of enclosed area
     /// `area`, with stages `full_stages`), with `sol`'s factored Newton matrix.
@@ -571,7 +573,7 @@ impl Discretization for BranchCell<'_> {
         &self,
         coarse: &Solution,
         opts: &SolveOptions,
-    ) -> Result<(Solution, L), turgor_bvp::BvpError> {
+    ) -> Result<(Solution, L, Option<CellModel>), turgor_bvp::BvpError> {
         // The branch's points are 4th-order collocation solutions (`branch_equilibrium`).
         debug_assert_eq!(L::SCHEME.order, 4);
         let (lambda, fine) = turgor_bvp::arclength::resolve_on_mesh(
@@ -579,12 +581,14 @@ impl Discretization for BranchCell<'_> {
             self.point,
             1.0,
             coarse.bisected_mesh(),
+            self.point.is_fold.then_some(FOLD_TOL),
             &opts.solver(),
         )?;
-        // The load moves by the discretization error (|Δλ| is part of the estimate, through
-        // the outputs it moves); the outputs are those of the bisected mesh's solution.
-        let lin = L::new(&self.family.problem(lambda), &fine)?;
-        Ok((fine, lin))
+        // The load moves by the discretization error: the outputs are those of the bisected
+        // mesh's solution at its own load.
+        let model = self.family.problem(lambda);
+        let lin = L::new(&model, &fine)?;
+        Ok((fine, lin, Some(model)))
     }
     fn moduli<L: Linearized>(
         &self,
@@ -598,6 +602,10 @@ impl Discretization for BranchCell<'_> {
         Ok(None)
     }
 }
+
+/// `|λ̇|` (unit tangent) at which a fold is located on a refined mesh (that of
+/// [`turgor_bvp::arclength::ArclengthOptions::fold_tol`] by default).
+const FOLD_TOL: f64 = 1e-9;
 
 /// The outputs of a point of a branch of `family` traced through folds: those of [`solve`]
 /// from the 4th-order scheme, without the moduli, with the error estimate of the same point
@@ -830,18 +838,20 @@ fn evaluate_with<D: Discretization, L: Linearized>(
     fail: impl Fn(turgor_bvp::BvpError) -> Error,
 ) -> Result<Equilibrium, Error> {
     // The scalars and (at μ = 0) the moduli of one discrete solution.
-    let measure =
-        |sol: Solution, lin: &mut L| -> Result<(Solution, Scalars, Option<Moduli>), Error> {
-            let full = disc.full_solution(&sol);
-            let data = disc.full_data(lin);
-            let sc = scalars_of_walls(model, &full, &data, D::WALLS);
-            let m = if model.moment == 0.0 {
-                disc.moduli(&sol, &full, &data.stages, sc.area, lin, residual)?
-            } else {
-                None
-            };
-            Ok((sol, sc, m))
+    let measure = |sol: Solution,
+                   lin: &mut L,
+                   model: &CellModel|
+     -> Result<(Solution, Scalars, Option<Moduli>), Error> {
+        let full = disc.full_solution(&sol);
+        let data = disc.full_data(lin);
+        let sc = scalars_of_walls(model, &full, &data, D::WALLS);
+        let m = if model.moment == 0.0 {
+            disc.moduli(&sol, &full, &data.stages, sc.area, lin, residual)?
+        } else {
+            None
         };
+        Ok((sol, sc, m))
+    };
     let a = model.lateral_length;
     let difference = |(_, sc, mc): &(Solution, Scalars, Option<Moduli>),
                       (_, sf, mf): &(Solution, Scalars, Option<Moduli>)| {
@@ -869,11 +879,22 @@ fn evaluate_with<D: Discretization, L: Linearized>(
     // that can be up to 1.7× optimistic on coarse, pre-asymptotic meshes, so the reported
     // estimate carries a safety factor of 3: |Δ|/5 at 4th order, |Δ|/21 at 6th.
     let divisor = ((1u32 << L::SCHEME.order) - 1) as f64 / 3.0;
-    let mut coarse_out = measure(coarse, coarse_lin)?;
+    let mut coarse_out = measure(coarse, coarse_lin, model)?;
+    // The load of a branch point moves between meshes (`Discretization::refine`).
+    let (mut coarse_model, mut fine_model) = (*model, *model);
     let (fine_out, error_estimate) = loop {
-        let (fine, mut lin) = disc.refine::<L>(&coarse_out.0, opts).map_err(&fail)?;
-        let fine_out = measure(fine, &mut lin)?;
-        let estimate = difference(&coarse_out, &fine_out) / divisor;
+        let (fine, mut lin, moved) = disc.refine::<L>(&coarse_out.0, opts).map_err(&fail)?;
+        fine_model = moved.unwrap_or(fine_model);
+        let load_change = [
+            rel(fine_model.pressure, coarse_model.pressure),
+            rel(fine_model.moment, coarse_model.moment),
+        ]
+        .into_iter()
+        .filter(|v| v.is_finite())
+        .fold(0.0, f64::max);
+        let fine_out = measure(fine, &mut lin, &fine_model)?;
+        let estimate = difference(&coarse_out, &fine_out).max(load_change) / divisor;
+        coarse_model = fine_model;
         if estimate <= opts.error_tol || 2 * fine_out.0.nodes() > opts.max_nodes {
             break (fine_out, estimate);
         }
@@ -881,6 +902,7 @@ fn evaluate_with<D: Discretization, L: Linearized>(
     };
     let (fine, sf, mf) = fine_out;
     let fine = disc.full_solution(&fine);
+    let model = &fine_model;
 
     let lref = cell.mean_length();
     let yref = cell.mean_stretching_modulus();
