@@ -1,15 +1,9 @@
 //! The chain applications: `turgor actuator --cells` (the §V device as a chain) and
 //! `turgor leaf --chain` (each half-lamina sagging under its weight).
 
-use std::process::{Command, Output};
-
-fn turgor(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_turgor"))
-        .args(args)
-        .env("CI", "1")
-        .output()
-        .expect("runs turgor")
-}
+use std::process::Output;
+mod common;
+use common::turgor;
 
 fn stdout(out: &Output) -> String {
     assert!(

@@ -1,28 +1,7 @@
 //! `turgor chain`: the fixed JSON keys, configs, sweeps, shapes and errors.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn turgor(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_turgor"))
-        .args(args)
-        .env("CI", "1")
-        .output()
-        .expect("runs turgor")
-}
-
-fn examples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
-}
-
-fn json(out: &Output) -> serde_json::Value {
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("valid JSON")
-}
+mod common;
+use common::{examples, json, turgor};
 
 #[test]
 fn chain_json_has_the_fixed_keys() {

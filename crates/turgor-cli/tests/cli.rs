@@ -1,32 +1,8 @@
 //! Command-line integration tests: outputs, files and errors (exit codes 0 / 1 / 2).
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn turgor(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_turgor"))
-        .args(args)
-        .env("CI", "1")
-        .output()
-        .expect("runs turgor")
-}
-
-fn examples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
-}
-
-fn json(out: &Output) -> serde_json::Value {
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("valid JSON")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).to_string()
-}
+use std::process::Command;
+mod common;
+use common::{examples, json, stderr, turgor};
 
 #[test]
 fn solve_prints_a_table_by_default() {

@@ -4,23 +4,8 @@
 use serde_json::Value;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn turgor(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_turgor"))
-        .args(args)
-        .env("CI", "1")
-        .output()
-        .expect("runs turgor")
-}
-
-fn examples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).to_string()
-}
+mod common;
+use common::{examples, stderr, turgor};
 
 fn json(args: &[&str]) -> Value {
     let out = turgor(&[args, &["--format", "json"]].concat());
