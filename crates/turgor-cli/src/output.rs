@@ -366,11 +366,18 @@ fn fold_text(f: Option<FoldKind>) -> &'static str {
 }
 
 /// The extra columns of a trace row, after the state's fields.
-const TRACE_KEYS: [&str; 4] = ["arclength", "fold", "unstable_directions", "warnings"];
+const TRACE_KEYS: [&str; 5] = [
+    "arclength",
+    "fold",
+    "unstable_directions",
+    "energy_hat",
+    "warnings",
+];
 
 /// CSV of a traced branch: the fields of each state (as `sweep`), then its arclength, `fold`
 /// (`max`/`min` at a located fold of the load, else empty), `unstable_directions` (empty for
-/// the paper's closure) and the validity `warnings`.
+/// the paper's closure), `energy_hat` (`Π/(Ȳ L̄)`, consistent closure) and the validity
+/// `warnings`.
 pub fn write_trace_csv(w: &mut dyn Write, trace: &Trace, mode: Mode) -> std::io::Result<()> {
     let mut wr = csv::Writer::from_writer(w);
     wr.write_record(field_names(mode).iter().copied().chain(TRACE_KEYS))
@@ -390,6 +397,7 @@ pub fn write_trace_csv(w: &mut dyn Write, trace: &Trace, mode: Mode) -> std::io:
             p.unstable_directions
                 .map_or(String::new(), |n| n.to_string()),
         );
+        rec.push(p.energy.map_or(String::new(), |e| format!("{e:e}")));
         rec.push(warnings_text(&p.equilibrium.warnings()));
         wr.write_record(rec).map_err(csv_io)?;
     }
@@ -398,7 +406,7 @@ pub fn write_trace_csv(w: &mut dyn Write, trace: &Trace, mode: Mode) -> std::io:
 }
 
 /// JSON of a traced branch: `vary`, `points` (each state's fields with `arclength`, `fold`,
-/// `unstable_directions` (null for the paper's closure), `warnings`), `folds` (`load_hat`,
+/// `unstable_directions` (null for the paper's closure), `energy_hat`, `warnings`), `folds` (`load_hat`,
 /// `point`, `kind`, `past_contact`, `warnings`), `stop`, `complete`, `stability_note`.
 pub fn trace_json(trace: &Trace, mode: Mode) -> Value {
     let points: Vec<Value> = trace
@@ -412,6 +420,7 @@ pub fn trace_json(trace: &Trace, mode: Mode) -> Value {
                 None => Value::Null,
             };
             v["unstable_directions"] = p.unstable_directions.map_or(Value::Null, Value::from);
+            v["energy_hat"] = p.energy.map_or(Value::Null, Value::from);
             v
         })
         .collect();

@@ -127,6 +127,10 @@ pub struct TracePoint {
     /// the paper's closure, which has no energy, or when the count could not be followed
     /// ([`Trace::stability_note`]).
     pub unstable_directions: Option<usize>,
+    /// The total potential energy `Π/(Ȳ L̄)` under load control (docs/model.md §3.6;
+    /// consistent closure only): past a fold, the unstable branch lies above the stable one at
+    /// the same load, by the energy barrier of a snap-through.
+    pub energy: Option<f64>,
     /// The state's outputs, with their error estimate (no moduli: they are infinite at folds).
     pub equilibrium: Equilibrium,
 }
@@ -395,11 +399,16 @@ fn assemble(
             Vary::Moment => equilibrium.moment_hat,
             Vary::Pressure => equilibrium.pressure_hat,
         };
+        let energy = match opts.solve.variant.closure {
+            Closure::Paper => None,
+            Closure::Consistent => Some(equilibrium.energy()?.total),
+        };
         points.push(TracePoint {
             load_hat,
             arclength: pt.arclength,
             fold: None,
             unstable_directions: None,
+            energy,
             equilibrium,
         });
     }

@@ -239,3 +239,40 @@ fn trace_points_are_the_equilibria_at_their_loads() {
         );
     }
 }
+
+/// Energies along a consistent moment trace: the envelope relation `dΠ = −β dμ` (β = 2φ, in
+/// the model's moment μ/(Ȳ L̄) = 𝒜 μ̂) holds between neighbouring points to the trapezoid rule's
+/// accuracy, and past the fold the unstable branch lies above the stable one at equal moment
+/// (the snap-through barrier).
+#[test]
+fn energies_obey_the_envelope_relation_and_the_unstable_branch_lies_above() {
+    let c = cell(FRAC_PI_2);
+    let t = moment_trace(&c, 1e-6, consistent(), 1);
+    let pts = &t.points;
+    // Π along the path against Π₀ − ∫ β dμ by the trapezoid rule on the trace's points (steps
+    // of ≤ 0.1 in arclength, coarse in μ near the fold: the rule's error is 1.7e-2 of the
+    // largest |Π − Π₀| here; a wrong factor or sign would be O(1)).
+    let (mut integral, mut worst, mut scale) = (0.0f64, 0.0f64, 0.0f64);
+    for w in pts.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        integral -= (a.equilibrium.phi + b.equilibrium.phi) * 0.5 * (b.load_hat - a.load_hat);
+        let e = b.energy.unwrap() - pts[0].energy.unwrap();
+        worst = worst.max((e - integral).abs());
+        scale = scale.max(e.abs());
+    }
+    assert!(worst < 3e-2 * scale, "{worst} {scale}");
+    let f = t.folds[0].point;
+    // A state past the fold, and the stable state at its moment (interpolated in μ̂).
+    let past = pts.last().unwrap();
+    assert!(pts.len() > f + 1);
+    let m = past.load_hat;
+    let i = pts[..f].iter().position(|p| p.load_hat > m).unwrap();
+    let (a, b) = (&pts[i - 1], &pts[i]);
+    let s = (m - a.load_hat) / (b.load_hat - a.load_hat);
+    let stable = a.energy.unwrap() + s * (b.energy.unwrap() - a.energy.unwrap());
+    assert!(
+        past.energy.unwrap() > stable,
+        "{} {stable}",
+        past.energy.unwrap()
+    );
+}
