@@ -108,7 +108,7 @@ pub fn render_png_svg(
 }
 
 /// The stems of the figures [`draw_all`] draws (then those of [`crate::closures::STEMS`] and
-/// [`crate::chain_studies::STEMS`]).
+/// [`crate::chain_studies::STEMS`] and [`crate::fold_studies::STEMS`]).
 pub const FIGURE_STEMS: [&str; 5] = ["fig2", "fig3", "fig5", "actuator", "outlines"];
 
 /// The files [`draw_all`] writes.
@@ -116,6 +116,7 @@ pub fn file_names() -> Vec<String> {
     let mut v = names_of(&FIGURE_STEMS);
     v.extend(names_of(&crate::closures::STEMS));
     v.extend(names_of(&crate::chain_studies::STEMS));
+    v.extend(names_of(&crate::fold_studies::STEMS));
     v
 }
 
@@ -618,7 +619,7 @@ const ASYM_COLOURS: [RGBColor; 8] = [
 ];
 
 /// Draw a cell outline (both walls and lateral walls) scaled into the pixel box.
-fn outline_element(
+pub(crate) fn outline_element(
     shape: &Shape,
     centre: (i32, i32),
     scale: f64,
@@ -915,6 +916,8 @@ pub struct FigureData {
     pub closures: crate::closures::ClosureData,
     /// Chains of cells (docs/model.md §8): the device, end effects, a sagging leaf.
     pub chains: crate::chain_studies::ChainData,
+    /// Folds and snap-through (issue 18): moment branches through their folds, fold moments.
+    pub folds: crate::fold_studies::FoldData,
 }
 
 /// Compute all figure data.
@@ -926,6 +929,7 @@ pub fn compute(moduli: &[f64], opts: &SolveOptions) -> Result<FigureData, CliErr
         outlines: outline_data(opts)?,
         closures: crate::closures::compute(moduli, opts)?,
         chains: crate::chain_studies::compute(moduli, opts)?,
+        folds: crate::fold_studies::compute(opts)?,
     })
 }
 
@@ -981,5 +985,6 @@ pub fn draw_all(dir: &OutputDir, data: &FigureData) -> Result<Vec<PathBuf>, CliE
         &|a| act(a, &data.actuator, &c.actuator, &c.actuator_wide),
     )?);
     files.extend(crate::chain_studies::draw(dir, &data.chains)?);
+    files.extend(crate::fold_studies::draw(dir, &data.folds)?);
     Ok(files)
 }

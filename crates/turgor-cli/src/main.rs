@@ -19,6 +19,7 @@ mod chain_studies;
 mod closures;
 mod figures;
 mod files;
+mod fold_studies;
 mod output;
 mod report;
 mod serve;

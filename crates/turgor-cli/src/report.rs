@@ -554,6 +554,286 @@ fn chain_section(dir: &OutputDir, data: &FigureData) -> Result<String, CliError>
     Ok(h)
 }
 
+/// A fold moment in the table: 7 digits, the full value in the tooltip, `†` past wall contact.
+fn fold_cell(p: Option<&crate::fold_studies::FoldMomentPoint>, id: &str) -> String {
+    match p {
+        Some(crate::fold_studies::FoldMomentPoint {
+            moment_hat: Some(m),
+            past_contact,
+            ..
+        }) => format!(
+            "<td class=\"n\" id=\"{id}\" title=\"{m:e}\">{m:.7e}{}</td>",
+            if *past_contact { " †" } else { "" }
+        ),
+        _ => format!("<td class=\"n\" id=\"{id}\">none up to μ̂ = 1</td>"),
+    }
+}
+
+/// The section "Folds and snap-through" (issue 18, `turgor::folds`).
+fn fold_section(
+    dir: &OutputDir,
+    data: &FigureData,
+    opts: &SolveOptions,
+) -> Result<String, CliError> {
+    use crate::fold_studies::{
+        Curve, CURVE_PRESSURES, FOLD_ERROR_TOL, MOMENT_PRESSURES, OUTLINE_BRANCH, TRACE_POINTS,
+    };
+    let f = &data.folds;
+    let mut h = String::new();
+    h.push_str("<h2 id=\"folds\">Folds and snap-through</h2>\n");
+    h.push_str(&format!(
+        "<p>Under a growing applied moment μ a cell bends along its <b>natural branch</b> of \
+         equilibria, which starts at μ = 0. That branch has a largest moment, a <b>fold</b> \
+         (limit point): beyond it there is no nearby equilibrium, and a cell loaded by a moment \
+         (load control) that is pushed past it must <b>snap through</b> to a distant state, if \
+         there is one. The fold moment μ_max is therefore the largest moment the cell carries on \
+         its natural branch — for a wilting leaf, the strength of its cells. turgor follows a \
+         branch through its folds by pseudo-arclength continuation (<code>turgor trace --vary \
+         moment</code>, library <code>turgor::folds::trace</code>), locating each fold to \
+         solver accuracy, and reports the first one as <code>turgor solve --fold-moment</code> \
+         (JSON key <code>fold_moment_hat</code>, μ̂ = μ/(Ȳ L_L), searched up to μ̂ = 1). Under \
+         the consistent closure, which has an energy, each state gets its number of unstable \
+         directions under load control; the paper's closure has no energy, so no stability. Every \
+         state is checked for walls that touch or cross: the model lets walls pass through \
+         each other, so a fold past wall contact is the model's fold, not the cell's. (For \
+         speed the outputs along the traces here are computed to an error estimate of \
+         {FOLD_ERROR_TOL:.0e} instead of the report's {:.0e}, at most {TRACE_POINTS} points \
+         per curve; the fold loads do not depend on it — the continuation locates them on its \
+         own mesh — and the test suite checks one against <code>turgor solve --fold-moment</code> \
+         at the default settings.)</p>\n",
+        opts.error_tol
+    ));
+    h.push_str(&figure(
+        dir,
+        "fold_curves",
+        "Moment–curvature curves traced from μ = 0 through the first fold (𝒜 = 1/2, ℬ = 10⁻⁴): (a) Θ = π/2, (b) Θ = π/4, one colour per pressure. Consistent closure: solid where stable, dashed with one unstable direction; the paper's closure dotted. Pale: states whose walls touch or cross. Circles: folds (open: past wall contact). At Θ = π/2, 𝒫 = 10⁻⁶ the fold is the spike at the left edge (κ̂ ≈ 0.01, a buckling surface wall); at Θ = π/4 the curves of 𝒫 = 10⁻⁶ and 10⁻⁴ lie on top of each other. Past the fold the moment falls while the curvature keeps growing, until the lateral walls approach φ = π/2, where the branch could not be followed further.",
+    )?);
+    // Fold moments table.
+    let angles = turgor::paper::FIGURE_THETA_LABELS;
+    let table_p = [1e-6, 1e-4, 1e-2];
+    h.push_str(&figure(
+        dir,
+        "fold_moments",
+        &format!(
+            "The fold moment μ̂_max = μ_max/(Ȳ L_L) — the first fold of the branch from μ = 0 towards positive μ — against 𝒫 ({MOMENT_PRESSURES} pressures from 10⁻⁶ to 10⁻²) at the paper's five angles (𝒜 = 1/2, ℬ = 10⁻⁴): the paper's closure solid with circles, the consistent one dashed with triangles; open markers: the walls touch or cross at the fold."
+        ),
+    )?);
+    h.push_str(
+        "<h3>The fold moment μ̂_max</h3>\n<table><tr><th rowspan=\"2\">Θ</th>\
+         <th colspan=\"3\">paper's closure</th><th colspan=\"3\">consistent closure</th></tr><tr>",
+    );
+    for _ in 0..2 {
+        for p in table_p {
+            h.push_str(&format!("<th>𝒫 = {p:.0e}</th>"));
+        }
+    }
+    h.push_str("</tr>\n");
+    for (i, label) in angles.iter().enumerate() {
+        h.push_str(&format!("<tr><td>Θ = {label}</td>"));
+        for model in 0..2 {
+            let curve = f
+                .moments
+                .iter()
+                .find(|c| c.theta_index == i && c.model == model);
+            for p in table_p {
+                let id = format!("fold-moment-{model}-{i}-{p:.0e}");
+                h.push_str(&fold_cell(curve.and_then(|c| c.at(p)), &id));
+            }
+        }
+        h.push_str("</tr>\n");
+    }
+    let past: usize = f
+        .moments
+        .iter()
+        .map(|c| c.points.iter().filter(|p| p.past_contact).count())
+        .sum();
+    let total: usize = f.moments.iter().map(|c| c.points.len()).sum();
+    h.push_str(&format!(
+        "</table>\n<p>† the walls touch or cross at the fold (the model's fold). Of the {total} \
+         folds of the figure, {past} are past wall contact. The same numbers: \
+         <code>turgor solve --fold-moment --theta pi/2 --pressure 1e-6</code> (add \
+         <code>--closure consistent</code>).</p>\n"
+    ));
+    // The traces: stability and the return towards μ = 0.
+    h.push_str(
+        "<h3>The branches past the fold</h3>\n<table><tr><th>Θ</th><th>𝒫</th><th>closure</th>\
+         <th>fold μ̂_max</th><th>φ at the fold</th><th>walls at the fold</th>\
+         <th>first wall contact at φ</th><th>unstable directions before / after the fold</th>\
+         <th>smallest μ̂ past the fold (φ there)</th><th>states</th></tr>\n",
+    );
+    let counts = |v: &[usize]| {
+        if v.is_empty() {
+            "—".to_string()
+        } else {
+            v.iter()
+                .map(|c| c.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        }
+    };
+    let mut stability_ok = true;
+    let mut consistent_traces = 0;
+    for c in &f.curves {
+        let Some(fold) = c.fold() else {
+            h.push_str(&format!(
+                "<tr><td>{}</td><td class=\"n\">{}</td><td>{}</td><td colspan=\"7\">no fold: {}</td></tr>\n",
+                c.theta_label,
+                pressure_text(c.pressure),
+                closure_name(c),
+                escape(&c.stop)
+            ));
+            continue;
+        };
+        let (before, after) = c.counts_around_fold();
+        if c.model == 1 {
+            consistent_traces += 1;
+            stability_ok &= before == [0] && after == [1];
+        }
+        let stab = if c.model == 0 {
+            "no energy".to_string()
+        } else {
+            format!("{} / {}", counts(&before), counts(&after))
+        };
+        let ret = c
+            .return_minimum()
+            .map(|p| format!("{:.3e} ({:.6})", p.moment_hat, p.phi))
+            .unwrap_or_else(|| "—".into());
+        h.push_str(&format!(
+            "<tr><td>{}</td><td class=\"n\">{}</td><td>{}</td><td class=\"n\">{:.7e}</td>\
+             <td class=\"n\">{:.3}</td><td>{}</td><td class=\"n\">{}</td><td>{stab}</td>\
+             <td class=\"n\">{ret}</td><td class=\"n\">{}</td></tr>\n",
+            c.theta_label,
+            pressure_text(c.pressure),
+            closure_name(c),
+            fold.moment_hat,
+            fold.phi,
+            if fold.contact {
+                "touch or cross"
+            } else {
+                "clear"
+            },
+            c.first_contact()
+                .map(|p| format!("{:.3}", p.phi))
+                .unwrap_or_else(|| "—".into()),
+            c.points.len()
+        ));
+    }
+    h.push_str("</table>\n");
+    let fold_phi = |model: usize, p: f64| {
+        f.curves
+            .iter()
+            .find(|c| c.model == model && c.theta == FRAC_PI_2 && c.pressure == p)
+            .and_then(Curve::fold)
+            .map_or(f64::NAN, |q| q.phi)
+    };
+    h.push_str(&format!(
+        "<p><b>Two kinds of fold.</b> At Θ = π/2 and small pressure the first fold is a surface \
+         wall buckling into the cell at a small rotation (φ = {:.3} under the paper's closure, \
+         {:.3} under the consistent one, at 𝒫 = 10⁻⁶; the outlines below), clear of any \
+         contact; by 𝒫 = 10⁻⁴ the first fold is at a large rotation (φ = {:.3} and {:.3}) — \
+         the step of the Θ = π/2 curves in the fold-moment figure. At the smaller angles \
+         the folds are at large rotations throughout, and mostly past wall contact; the \
+         consistent closure's folds come later (larger μ̂ and φ) than the paper's.</p>\n",
+        fold_phi(0, 1e-6),
+        fold_phi(1, 1e-6),
+        fold_phi(0, 1e-4),
+        fold_phi(1, 1e-4),
+    ));
+    h.push_str(&format!(
+        "<p><b>Stability.</b> {} In every consistent-closure trace ({consistent_traces}) the \
+         count is {} before the first fold and {} after it: the natural branch is stable up to \
+         its fold and unstable beyond, as at a simple fold under load control.</p>\n",
+        "The number of unstable directions changes by one at each simple fold (Maddocks 1987; \
+         <code>turgor::folds</code>).",
+        if stability_ok { "0" } else { "not always 0" },
+        if stability_ok {
+            "1"
+        } else {
+            "not always 1 (see the table)"
+        },
+    ));
+    // Outlines.
+    h.push_str(&figure(
+        dir,
+        "fold_outlines",
+        &format!(
+            "Outlines along the moment branch of Θ = {}, 𝒫 = {:e} (consistent closure): at μ = 0, at the fold, past it (unstable, red) and where the walls touch or cross (pale), to the last state followed. This fold is a surface wall buckling at a small rotation, before any contact.",
+            OUTLINE_BRANCH.1, OUTLINE_BRANCH.2
+        ),
+    )?);
+    // The inverted state.
+    let zero: Vec<&Curve> = f.curves.iter().filter(|c| c.pressure == 0.0).collect();
+    let min_return = |model: usize| {
+        f.curves
+            .iter()
+            .filter(|c| c.model == model)
+            .filter_map(|c| c.return_minimum().map(|p| (c, p)))
+            .min_by(|a, b| a.1.moment_hat.total_cmp(&b.1.moment_hat))
+    };
+    let describe = |model: usize| {
+        min_return(model)
+            .map(|(c, p)| {
+                format!(
+                    "μ̂ = {:.2e} (Θ = {}, 𝒫 = {}, at φ = {:.6})",
+                    p.moment_hat,
+                    c.theta_label,
+                    pressure_text(c.pressure),
+                    p.phi
+                )
+            })
+            .unwrap_or_else(|| "—".into())
+    };
+    let consistent_floor = zero
+        .iter()
+        .filter(|c| c.model == 1)
+        .filter_map(|c| {
+            c.return_minimum()
+                .map(|p| format!("{:.2e} at Θ = {}", p.moment_hat, c.theta_label))
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
+    h.push_str(&format!(
+        "<h3>The inverted state</h3>\n<p>The paper notes that its beams may have a second, \
+         inverted stable state. An argument says there is none at p = 0: in a symmetric state \
+         at μ = 0 and p = 0 the walls carry no force, so the bending moment along each wall is \
+         constant and each wall is an arc fixed by its clamps — the natural one. What was \
+         measured agrees: the traced moment branches past their folds (𝒫 = 0 and {} at Θ = π/2 \
+         and π/4, both closures, the table above) never return to μ = 0 inside the admissible \
+         set. The moment falls while φ grows towards π/2 (lateral walls lying flat, where the \
+         branch could not be followed); the walls touch or cross well before that. The \
+         smallest moment reached: paper's closure {}, consistent closure {}; at 𝒫 = 0 the \
+         consistent branches stay at μ̂ ≥ {consistent_floor}, while the paper's closure reaches \
+         μ = 0 only in the limit φ → π/2, a degenerate cell. No inverted state was found for \
+         these cells (𝒜 = 1/2, ℬ = 10⁻⁴, Θ = π/2 and π/4, 𝒫 = 0 … 10⁻²); other (Θ, 𝒜, ℬ) and \
+         a search by constructed starts were not tried here.</p>\n",
+        CURVE_PRESSURES
+            .iter()
+            .map(|p| format!("{p:e}"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        describe(0),
+        describe(1),
+    ));
+    Ok(h)
+}
+
+/// `0` or `1e-6`.
+fn pressure_text(p: f64) -> String {
+    if p == 0.0 {
+        "0".into()
+    } else {
+        format!("{p:e}")
+    }
+}
+
+fn closure_name(c: &crate::fold_studies::Curve) -> &'static str {
+    if c.model == 0 {
+        "paper's"
+    } else {
+        "consistent"
+    }
+}
+
 /// Write `dir/index.html` (figures inlined as SVG). The SVG files must already be in `dir`.
 pub fn write_report(
     dir: &OutputDir,
@@ -577,8 +857,9 @@ pub fn write_report(
     ));
     html.push_str(
         "<p>The model is the paper's (its closure, docs/model.md §3.1) throughout, except in the \
-         last two sections, <a href=\"#closures\">The paper's closure and the consistent one</a> \
-         and <a href=\"#chains\">Chains of cells</a>.</p>\n",
+         last three sections, <a href=\"#closures\">The paper's closure and the consistent one</a>, \
+         <a href=\"#chains\">Chains of cells</a> and <a href=\"#folds\">Folds and \
+         snap-through</a> (both closures).</p>\n",
     );
     html.push_str("<h2>Paper vs turgor</h2>\n<table><tr><th>quantity</th><th>where</th><th>paper</th><th>turgor</th><th>relative difference</th><th>note</th></tr>\n");
     for r in &rows {
@@ -605,6 +886,7 @@ pub fn write_report(
     }
     html.push_str(&closure_section(dir, data, &rows, opts)?);
     html.push_str(&chain_section(dir, data)?);
+    html.push_str(&fold_section(dir, data, opts)?);
     html.push_str("</body></html>\n");
     let file = dir.file("index.html")?;
     file.write(|w| w.write_all(html.as_bytes()))?;

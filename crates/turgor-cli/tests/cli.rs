@@ -546,6 +546,9 @@ fn report_writes_figures_and_html() {
         "chain_device",
         "chain_end_effects",
         "chain_leaf",
+        "fold_curves",
+        "fold_moments",
+        "fold_outlines",
     ] {
         for ext in ["svg", "png"] {
             let p = dir.path().join(format!("{stem}.{ext}"));
@@ -554,7 +557,7 @@ fn report_writes_figures_and_html() {
         }
     }
     let html = std::fs::read_to_string(dir.path().join("index.html")).unwrap();
-    assert!(html.contains("plant cell R_len") && html.matches("<svg").count() == 11);
+    assert!(html.contains("plant cell R_len") && html.matches("<svg").count() == 14);
     // The section on the two closures: their figures, the numbers that change, reciprocity.
     for text in [
         "The paper's closure and the consistent one",
@@ -566,8 +569,46 @@ fn report_writes_figures_and_html() {
         "turgor actuator --cells 4",
         "The interior converges geometrically",
         "turgor leaf --chain",
+        // The section on folds: fold moments, stability, the inverted state.
+        "Folds and snap-through",
+        "The fold moment μ̂_max",
+        "The branches past the fold",
+        "the count is 0 before the first fold and 1 after it",
+        "The inverted state",
     ] {
         assert!(html.contains(text), "no {text:?} in the report");
+    }
+    // The report's fold moments are `turgor solve --fold-moment`'s (at its default, tighter
+    // error target: the fold loads do not depend on it).
+    for (closure, id) in [
+        ("paper", "fold-moment-0-0-1e-6"),
+        ("consistent", "fold-moment-1-0-1e-6"),
+    ] {
+        let tag = format!("id=\"{id}\" title=\"");
+        let at = html
+            .find(&tag)
+            .unwrap_or_else(|| panic!("no {id} in the report"))
+            + tag.len();
+        let reported: f64 = html[at..at + html[at..].find('"').unwrap()]
+            .parse()
+            .unwrap();
+        let v = json(&turgor(&[
+            "solve",
+            "--fold-moment",
+            "--theta",
+            "pi/2",
+            "--pressure",
+            "1e-6",
+            "--closure",
+            closure,
+            "--format",
+            "json",
+        ]));
+        let direct = v["fold_moment_hat"].as_f64().unwrap();
+        assert!(
+            (reported - direct).abs() <= 1e-9 * direct,
+            "{closure}: report {reported}, solve --fold-moment {direct}"
+        );
     }
     // No temporary files left behind.
     assert!(std::fs::read_dir(dir.path()).unwrap().all(|e| !e

@@ -147,9 +147,7 @@ pub struct Fold {
 impl Fold {
     /// Whether the walls touch or cross at the fold (the model's fold, not the cell's).
     pub fn past_contact(&self) -> bool {
-        self.warnings
-            .iter()
-            .any(|w| matches!(w, Warning::SelfIntersection | Warning::WallsCross))
+        self.warnings.iter().any(Warning::is_contact)
     }
 }
 

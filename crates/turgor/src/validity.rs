@@ -28,6 +28,15 @@ pub enum Warning {
     WallsCross,
 }
 
+impl Warning {
+    /// Whether the walls touch or cross ([`Warning::SelfIntersection`], [`Warning::WallsCross`]):
+    /// the state is past wall contact, outside what the model (rods that may pass through each
+    /// other) describes physically.
+    pub fn is_contact(&self) -> bool {
+        matches!(self, Warning::SelfIntersection | Warning::WallsCross)
+    }
+}
+
 impl fmt::Display for Warning {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
