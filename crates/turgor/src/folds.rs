@@ -194,7 +194,43 @@ pub fn trace(
     cell: &Cell,
     load: &Load,
     opts: &TraceOptions,
-    on_point: impl FnMut(usize, f64) -> Result<(), Error>,
+    mut on_point: impl FnMut(usize, f64) -> Result<(), Error>,
+) -> Result<Trace, Error> {
+    trace_with(cell, load, opts, |p| match p {
+        Progress::Point { count, load_hat } => on_point(count, load_hat),
+        Progress::Evaluated { .. } => Ok(()),
+    })
+}
+
+/// The progress of a trace, for [`trace_with`]'s callback.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Progress {
+    /// The continuation found its `count`-th point (from 0), at the load `load_hat`.
+    Point {
+        /// Points found before this one.
+        count: usize,
+        /// The point's load (`μ̂` or `𝒫`).
+        load_hat: f64,
+    },
+    /// The outputs (with their error estimate) of point `index` of `total` are computed: the
+    /// second phase, once the branch is found.
+    Evaluated {
+        /// The point's index.
+        index: usize,
+        /// The number of points found.
+        total: usize,
+    },
+}
+
+/// [`trace`] with a callback told of both phases ([`Progress`]): the continuation, then the
+/// outputs of each point found (the longer phase at tight error targets). An error returned in
+/// either phase stops the trace, which returns the points evaluated until then with
+/// [`Trace::complete`] false (Ctrl-C at any time).
+pub fn trace_with(
+    cell: &Cell,
+    load: &Load,
+    opts: &TraceOptions,
+    mut on_progress: impl FnMut(Progress) -> Result<(), Error>,
 ) -> Result<Trace, Error> {
     opts.validate()?;
     let (model, start) = loaded_state(cell, load, &opts.solve)?;
@@ -213,9 +249,17 @@ pub fn trace(
         (lo * scale, hi * scale),
         (opts.max_points, opts.max_folds),
         &opts.solve,
-        on_point,
+        |count, load_hat| on_progress(Progress::Point { count, load_hat }),
     )?;
-    assemble(cell, &family, &branch, opts, scale, stop, complete)
+    assemble(
+        cell,
+        &family,
+        &branch,
+        opts,
+        scale,
+        (stop, complete),
+        &mut on_progress,
+    )
 }
 
 /// Trace `family` (in `vary`, `λ = scale × load_hat`) from its converged state `start` at the
@@ -358,19 +402,21 @@ pub(crate) fn first_moment_fold(
     branch.folds.first().map(|f| f.lambda)
 }
 
-/// The outputs, folds and stability counts of a traced `branch`.
+/// The outputs, folds and stability counts of a traced `branch` (`ended`: why the
+/// continuation ended and whether as asked). `on_progress` is told of each point evaluated and
+/// may stop the evaluation (the points evaluated until then are the trace).
 fn assemble(
     cell: &Cell,
     family: &LoadFamily,
     branch: &Branch,
     opts: &TraceOptions,
     scale: f64,
-    stop: String,
-    complete: bool,
+    ended: (String, bool),
+    on_progress: &mut impl FnMut(Progress) -> Result<(), Error>,
 ) -> Result<Trace, Error> {
-    let (mut stop, mut complete) = (stop, complete);
+    let (mut stop, mut complete) = ended;
     let mut points = Vec::with_capacity(branch.points.len());
-    for pt in &branch.points {
+    for (index, pt) in branch.points.iter().enumerate() {
         let equilibrium = match branch_equilibrium(cell, family, pt, &opts.solve) {
             Ok(eq) => eq,
             // The first state without outputs ends the trace (the branch runs into a
@@ -395,6 +441,15 @@ fn assemble(
             unstable_directions: None,
             equilibrium,
         });
+        let total = branch.points.len();
+        if let Err(e) = on_progress(Progress::Evaluated { index, total }) {
+            stop = format!(
+                "stopped by the caller after {} of {total} points: {e}",
+                index + 1
+            );
+            complete = false;
+            break;
+        }
     }
     let mut folds = Vec::with_capacity(branch.folds.len());
     let evaluated = points.len();
@@ -471,7 +526,20 @@ pub struct FoldMoment {
 /// natural branch (a wilting leaf's strength). Searched up to [`FOLD_MOMENT_BOUND`]; `None` if
 /// the branch reaches the bound, or leaves the admissible set, first (the note says which).
 pub fn fold_moment(cell: &Cell, pressure: f64, opts: &SolveOptions) -> Result<FoldMoment, Error> {
-    let t = trace(
+    fold_moment_with(cell, pressure, opts, |_| Ok(()))
+}
+
+/// [`fold_moment`] with the callback of [`trace_with`], which may stop the search by
+/// returning an error (Ctrl-C); the search then ends without a fold unless it has found one
+/// (the note says it was stopped).
+pub fn fold_moment_with(
+    cell: &Cell,
+    pressure: f64,
+    opts: &SolveOptions,
+    mut on_progress: impl FnMut(Progress) -> Result<(), Error>,
+) -> Result<FoldMoment, Error> {
+    let mut stopped = false;
+    let t = trace_with(
         cell,
         &Load {
             pressure,
@@ -485,7 +553,11 @@ pub fn fold_moment(cell: &Cell, pressure: f64, opts: &SolveOptions) -> Result<Fo
             max_folds: Some(1),
             solve: *opts,
         },
-        |_, _| Ok(()),
+        |p| {
+            let r = on_progress(p);
+            stopped |= r.is_err();
+            r
+        },
     )?;
     Ok(match t.folds.first() {
         Some(f) => FoldMoment {
@@ -498,7 +570,11 @@ pub fn fold_moment(cell: &Cell, pressure: f64, opts: &SolveOptions) -> Result<Fo
             moment_hat: None,
             equilibrium: None,
             warnings: vec![],
-            note: Some(format!("no fold up to μ̂ = {FOLD_MOMENT_BOUND}: {}", t.stop)),
+            note: Some(if stopped {
+                format!("the search for a fold was {}", t.stop)
+            } else {
+                format!("no fold up to μ̂ = {FOLD_MOMENT_BOUND}: {}", t.stop)
+            }),
         },
     })
 }
