@@ -6,6 +6,7 @@
 //! `pressure_reached`.
 
 mod chain;
+mod folds;
 
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods};
 use pyo3::create_exception;
@@ -192,7 +193,7 @@ fn model_choice(closure: Option<&str>, natural: Option<&str>) -> PyResult<ModelC
 }
 
 /// The options of a solve of `cell`: its model where the keywords do not choose.
-fn with_model(
+pub(crate) fn with_model(
     mut opts: SolveOptions,
     cell: &PyCell,
     closure: Option<&str>,
@@ -324,6 +325,52 @@ impl PyCell {
     /// The same cell with top and bottom walls exchanged (and the same model).
     fn flipped(&self) -> Self {
         Self(self.0.flipped(), self.1)
+    }
+    /// `turgor.trace(cell, ...)`: follow this cell's equilibrium branch through folds in
+    /// the moment or the pressure (see `turgor.trace`).
+    #[pyo3(signature = (vary, pressure, moment = 0.0, *, range = None, direction = 1.0, max_points = 400, max_folds = None, tol = 1e-4, max_nodes = 20_000, error_tol = 1e-9, order = None, closure = None, natural = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn trace<'py>(
+        &self,
+        py: Python<'py>,
+        vary: &str,
+        pressure: f64,
+        moment: f64,
+        range: Option<(f64, f64)>,
+        direction: f64,
+        max_points: i64,
+        max_folds: Option<i64>,
+        tol: f64,
+        max_nodes: usize,
+        error_tol: f64,
+        order: Option<u8>,
+        closure: Option<&str>,
+        natural: Option<&str>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        folds::trace(
+            py, *self, vary, pressure, moment, range, direction, max_points, max_folds, tol,
+            max_nodes, error_tol, order, closure, natural,
+        )
+    }
+    /// `turgor.fold_moment(cell, ...)`: μ̂ at the first fold of the moment branch from μ = 0
+    /// at `pressure`, or None (see `turgor.fold_moment`).
+    #[pyo3(signature = (pressure, *, details = false, tol = 1e-4, max_nodes = 20_000, error_tol = 1e-9, order = None, closure = None, natural = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn fold_moment<'py>(
+        &self,
+        py: Python<'py>,
+        pressure: f64,
+        details: bool,
+        tol: f64,
+        max_nodes: usize,
+        error_tol: f64,
+        order: Option<u8>,
+        closure: Option<&str>,
+        natural: Option<&str>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        folds::fold_moment(
+            py, *self, pressure, details, tol, max_nodes, error_tol, order, closure, natural,
+        )
     }
     fn __repr__(&self) -> String {
         let mut model = String::new();
@@ -623,7 +670,7 @@ fn _equilibrium(
     })
 }
 
-fn options(
+pub(crate) fn options(
     tol: f64,
     max_nodes: usize,
     error_tol: f64,
@@ -804,7 +851,7 @@ fn empty_sweep<'py>(
 }
 
 /// A finite number in a range, or `ValueError` naming the parameter.
-fn check(name: &str, v: f64, ok: impl Fn(f64) -> bool, range: &str) -> PyResult<f64> {
+pub(crate) fn check(name: &str, v: f64, ok: impl Fn(f64) -> bool, range: &str) -> PyResult<f64> {
     if v.is_finite() && ok(v) {
         Ok(v)
     } else {
@@ -987,6 +1034,8 @@ fn _turgor(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(membrane_limit, m)?)?;
     m.add_function(wrap_pyfunction!(flaccid_response, m)?)?;
     m.add_function(wrap_pyfunction!(reciprocity, m)?)?;
+    m.add_function(wrap_pyfunction!(folds::trace, m)?)?;
+    m.add_function(wrap_pyfunction!(folds::fold_moment, m)?)?;
     m.add_function(wrap_pyfunction!(_equilibrium, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

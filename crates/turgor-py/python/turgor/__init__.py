@@ -22,6 +22,15 @@ Solving:
     both take closure="paper"|"consistent" and natural="flaccid"|"straight" (docs/model.md
     §3; the defaults are the paper's model; a keyword left out is the cell's, from its config)
     reciprocity(eq)                    -> Maxwell reciprocity: dict with the two sides, ratio
+Folds (docs/model.md §9):
+    trace(cell, vary, pressure, moment=0.0, range=None, direction=1, max_points=400,
+          max_folds=None)              -> dict of numpy arrays: the branch through folds in
+                                          vary="moment" (μ̂) or "pressure" (𝒫), with
+                                          arclength, fold, unstable_directions, folds, stop
+    fold_moment(cell, pressure, details=False) -> μ̂ at the first fold from μ = 0, or None
+                                          (details=True: a dict with the note and warnings)
+    both also as Cell methods (cell.trace(...), cell.fold_moment(...)); model and solver
+    keywords as in solve
     scan(cells, pressures, client=None, out=None) -> pandas DataFrame: a table of cells,
                                               one path each, on threads or a Dask cluster,
                                               resumable Parquet output (needs pandas)
@@ -45,11 +54,13 @@ from ._turgor import (
     flaccid_bending_modulus,
     flaccid_response,
     flaccid_width,
+    fold_moment,
     membrane_limit,
     reciprocity,
     solve,
     sweep,
     theta_max,
+    trace,
     turgid_bending_modulus,
     turgid_bending_modulus_hat,
 )
@@ -66,11 +77,13 @@ __all__ = [
     "flaccid_bending_modulus",
     "flaccid_response",
     "flaccid_width",
+    "fold_moment",
     "membrane_limit",
     "reciprocity",
     "solve",
     "sweep",
     "theta_max",
+    "trace",
     "turgid_bending_modulus",
     "turgid_bending_modulus_hat",
     "scan",

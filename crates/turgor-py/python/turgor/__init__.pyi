@@ -1,7 +1,7 @@
 """Type stubs of turgor (see the package docstring)."""
 
 from os import PathLike
-from typing import Any, Literal, Mapping, Sequence
+from typing import Any, Literal, Mapping, Sequence, TypedDict, overload
 
 import pandas
 
@@ -16,6 +16,38 @@ ClosureName = Literal["paper", "consistent"]
 NaturalName = Literal["flaccid", "straight"]
 """The surface walls' natural curvature for the consistent closure (docs/model.md §3.3):
 "flaccid" (stress-free flaccid arcs, the default) or "straight". No effect with "paper"."""
+
+VaryName = Literal["moment", "pressure"]
+"""The load a trace varies: "moment" (μ̂ = μ/(Ȳ L_L) at fixed pressure) or "pressure" (𝒫 at
+fixed moment). Case-insensitive."""
+
+class TraceFold(TypedDict):
+    """A located fold of a trace (the `folds` of the CLI's `turgor trace --format json`)."""
+
+    load_hat: float
+    """The load at the fold: μ̂ or 𝒫."""
+    point: int
+    """Its index in the trace's columns (the CLI's key)."""
+    index: int
+    """The same as `point`."""
+    kind: Literal["max", "min"]
+    """A maximum or a minimum of the load along the branch."""
+    past_contact: bool
+    """True if the walls touch or cross there: the model's fold, not the cell's."""
+    warnings: list[str]
+    """The validity checks of the fold's state."""
+
+class FoldMomentDetails(TypedDict):
+    """`fold_moment(..., details=True)`: the keys of `turgor solve --fold-moment`."""
+
+    fold_moment_hat: float | None
+    """μ̂ = μ/(Ȳ L_L) at the first fold from μ = 0, or None."""
+    fold_warnings: list[str]
+    """The validity checks of the fold's state (empty without a fold)."""
+    fold_moment_note: str | None
+    """Why there is no fold (how far the search went), else None."""
+    fold_state: dict[str, float] | None
+    """The fold state's outputs (as `Equilibrium.as_dict()`), or None."""
 
 class ConvergenceError(RuntimeError):
     """The solver could not follow the equilibrium branch to the requested load."""
@@ -110,6 +142,51 @@ class Cell:
         """The pressure (Pa) of a dimensionless 𝒫."""
     def flipped(self) -> Cell:
         """The same cell with top and bottom exchanged."""
+    def trace(
+        self,
+        vary: VaryName,
+        pressure: float,
+        moment: float = 0.0,
+        *,
+        range: tuple[float, float] | None = None,
+        direction: float = 1,
+        max_points: int = 400,
+        max_folds: int | None = None,
+        tol: float = 1e-4,
+        max_nodes: int = 20000,
+        error_tol: float = 1e-9,
+        order: int | None = None,
+        closure: ClosureName | None = None,
+        natural: NaturalName | None = None,
+    ) -> dict[str, Any]:
+        """`turgor.trace(self, ...)`."""
+    @overload
+    def fold_moment(
+        self,
+        pressure: float,
+        *,
+        details: Literal[False] = False,
+        tol: float = 1e-4,
+        max_nodes: int = 20000,
+        error_tol: float = 1e-9,
+        order: int | None = None,
+        closure: ClosureName | None = None,
+        natural: NaturalName | None = None,
+    ) -> float | None: ...
+    @overload
+    def fold_moment(
+        self,
+        pressure: float,
+        *,
+        details: Literal[True],
+        tol: float = 1e-4,
+        max_nodes: int = 20000,
+        error_tol: float = 1e-9,
+        order: int | None = None,
+        closure: ClosureName | None = None,
+        natural: NaturalName | None = None,
+    ) -> FoldMomentDetails:
+        """`turgor.fold_moment(self, ...)`."""
 
 class Chain:
     """A chain of N cells (docs/model.md §8): end walls, shared walls, gravity, end loads.
@@ -303,6 +380,89 @@ def sweep(
     why the row has no equilibrium (with a moment: the moment lies beyond the fold of the
     loaded branch at that pressure; its values are then NaN). Raises ConvergenceError if the
     pressure continuation itself stops, or if no row has an equilibrium."""
+
+def trace(
+    cell: Cell,
+    vary: VaryName,
+    pressure: float,
+    moment: float = 0.0,
+    *,
+    range: tuple[float, float] | None = None,
+    direction: float = 1,
+    max_points: int = 400,
+    max_folds: int | None = None,
+    tol: float = 1e-4,
+    max_nodes: int = 20000,
+    error_tol: float = 1e-9,
+    order: int | None = None,
+    closure: ClosureName | None = None,
+    natural: NaturalName | None = None,
+) -> dict[str, Any]:
+    """Follow the equilibrium branch of `cell` through folds (pseudo-arclength continuation,
+    docs/model.md §9; `turgor trace`) in the load `vary`: "moment" (μ̂ = μ/(Ȳ L_L) at the
+    fixed `pressure`) or "pressure" (𝒫 at the fixed `moment`). The start is the state at
+    `pressure` (Pa; 𝒫 for Cell.symmetric) and `moment` (N per unit depth; 𝒜μ̂ for
+    Cell.symmetric), reached as `solve` reaches it. The first step changes the load by the
+    sign of `direction` (+1 or -1). The trace ends when the dimensionless load (μ̂ or 𝒫, also
+    for SI cells) leaves `range` (default (-1, 1) for the moment, (0, 1) for the pressure;
+    it must contain the start), after `max_points` states (in [2, 100000], folds included)
+    or after `max_folds` folds (>= 1; with the state past the last), or where the branch
+    cannot be followed (then `complete` is False and `stop` says where and why). Model and
+    solver keywords as in `solve`. The GIL is released; Ctrl-C raises KeyboardInterrupt.
+
+    Returns a dict (the keys of `turgor trace --format json`), one entry per state in order
+    of arclength:
+      - float64 numpy columns as `sweep`'s: pressure (𝒫), moment (μ̂), phi, t_hat, w_hat,
+        area_hat, strain_max, kappa_eff_hat, error_estimate, p, mu, w, t, area, kappa_eff,
+        tension_top, tension_bottom, shear_top, shear_bottom, lateral_tension, nodes (no
+        moduli: they are infinite at folds);
+      - arclength (float64): the pseudo-arclength from the start;
+      - unstable_directions (float64): the number of unstable directions under load control
+        (consistent closure: 0 at the start, changing by one at each fold); NaN where it is
+        undefined (the paper's closure has no energy) or could not be followed
+        (`stability_note` says why). Compare with `== 0`, or `.astype(int)` once
+        `stability_note is None`;
+      - fold (list): "max"/"min" at a located fold of the load, else None;
+      - warnings (list of lists of str): each state's validity checks;
+    and `folds` (list of TraceFold: load_hat, point/index, kind, past_contact, warnings),
+    `vary`, `stop` (why the trace ended), `complete` (bool) and `stability_note` (str or
+    None). Raises ValueError for bad input (naming the parameter) and ConvergenceError if
+    the start is not reached."""
+
+@overload
+def fold_moment(
+    cell: Cell,
+    pressure: float,
+    *,
+    details: Literal[False] = False,
+    tol: float = 1e-4,
+    max_nodes: int = 20000,
+    error_tol: float = 1e-9,
+    order: int | None = None,
+    closure: ClosureName | None = None,
+    natural: NaturalName | None = None,
+) -> float | None: ...
+@overload
+def fold_moment(
+    cell: Cell,
+    pressure: float,
+    *,
+    details: Literal[True],
+    tol: float = 1e-4,
+    max_nodes: int = 20000,
+    error_tol: float = 1e-9,
+    order: int | None = None,
+    closure: ClosureName | None = None,
+    natural: NaturalName | None = None,
+) -> FoldMomentDetails:
+    """The fold moment of `cell` at `pressure` (Pa; 𝒫 for Cell.symmetric): μ̂ = μ/(Ȳ L_L) at
+    the first fold of the branch from μ = 0 towards positive μ, the largest moment the cell
+    carries on its natural branch (`turgor solve --fold-moment`, key `fold_moment_hat`),
+    searched up to μ̂ = 1. Returns the float, or None if there is no fold there (or the
+    branch leaves the admissible set first). `details=True` returns a dict instead, with
+    `fold_moment_hat`, `fold_warnings`, `fold_moment_note` (why there is no fold) and
+    `fold_state`. Model and solver keywords as in `solve`; the GIL is released; Ctrl-C
+    raises KeyboardInterrupt."""
 
 def theta_max(aspect: float) -> float:
     """Θ_max: root of sin Θ = 𝒜(π/2 − Θ) (paper eq. 7)."""
