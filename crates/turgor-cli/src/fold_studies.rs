@@ -32,9 +32,9 @@ pub const CURVE_THETAS: [(f64, &str); 2] = [(FRAC_PI_2, "π/2"), (FRAC_PI_4, "π
 /// Pressures of the fold-moment curves: log-spaced from 10⁻⁶ to 10⁻².
 pub const MOMENT_PRESSURES: usize = 11;
 
-/// The error target of the outputs along the traces (the report's speed): the fold loads do
-/// not depend on it (the continuation locates them on its own mesh, at `tol`).
-pub const FOLD_ERROR_TOL: f64 = 1e-6;
+/// The error target of the outputs along the traced curves (the report's speed: these are
+/// plotted); the fold moments of the table and of `fold_moments` use the report's own.
+pub const CURVE_ERROR_TOL: f64 = 1e-4;
 
 /// Largest number of points of a traced curve.
 pub const TRACE_POINTS: usize = 200;
@@ -200,10 +200,10 @@ pub struct FoldData {
 }
 
 /// The report's options for the traces: `opts` with the model `MODELS[model]` and the error
-/// target [`FOLD_ERROR_TOL`] (never tighter than `opts`').
-pub fn fold_options(opts: &SolveOptions, model: usize) -> SolveOptions {
+/// target `error_tol` (never tighter than `opts`').
+pub fn fold_options(opts: &SolveOptions, model: usize, error_tol: f64) -> SolveOptions {
     SolveOptions {
-        error_tol: opts.error_tol.max(FOLD_ERROR_TOL),
+        error_tol: opts.error_tol.max(error_tol),
         ..with(opts, MODELS[model])
     }
 }
@@ -265,7 +265,7 @@ pub fn compute(opts: &SolveOptions) -> Result<FoldData, CliError> {
                     range: (-1.0, 1.0),
                     max_points: TRACE_POINTS,
                     max_folds: Some(2),
-                    solve: fold_options(opts, model),
+                    solve: fold_options(opts, model, CURVE_ERROR_TOL),
                 },
                 |_, _| Ok(()),
             )?;
@@ -292,7 +292,7 @@ pub fn compute(opts: &SolveOptions) -> Result<FoldData, CliError> {
         .par_iter()
         .map(|&(i, m, p)| {
             let cell = Cell::symmetric(paper::ASPECT, paper::BENDING, paper::FIGURE_THETAS[i])?;
-            let f = fold_moment(&cell, p, &fold_options(opts, m))?;
+            let f = fold_moment(&cell, p, &fold_options(opts, m, opts.error_tol))?;
             Ok(FoldMomentPoint {
                 pressure: p,
                 moment_hat: f.moment_hat,

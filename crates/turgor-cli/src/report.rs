@@ -576,7 +576,7 @@ fn fold_section(
     opts: &SolveOptions,
 ) -> Result<String, CliError> {
     use crate::fold_studies::{
-        Curve, CURVE_PRESSURES, FOLD_ERROR_TOL, MOMENT_PRESSURES, OUTLINE_BRANCH, TRACE_POINTS,
+        Curve, CURVE_ERROR_TOL, CURVE_PRESSURES, MOMENT_PRESSURES, OUTLINE_BRANCH, TRACE_POINTS,
     };
     let f = &data.folds;
     let mut h = String::new();
@@ -596,11 +596,10 @@ fn fold_section(
          directions under load control; the paper's closure has no energy, so no stability. Every \
          state is checked for walls that touch or cross: the model lets walls pass through \
          each other, so a fold past wall contact is the model's fold, not the cell's. (For \
-         speed the outputs along the traces here are computed to an error estimate of \
-         {FOLD_ERROR_TOL:.0e} instead of the report's {:.0e}, at most {TRACE_POINTS} points \
-         per curve; the fold loads do not depend on it — the continuation locates them on its \
-         own mesh — and the test suite checks one against <code>turgor solve --fold-moment</code> \
-         at the default settings.)</p>\n",
+         speed the curves are computed to an error estimate of {CURVE_ERROR_TOL:.0e}, at most \
+         {TRACE_POINTS} points each; the fold moments of the table and of the second figure to \
+         the report's {:.0e}, and the test suite checks one against <code>turgor solve \
+         --fold-moment</code>.)</p>\n",
         opts.error_tol
     ));
     h.push_str(&figure(

@@ -9,7 +9,7 @@ use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-use turgor::folds::{trace, TraceOptions, Vary, MAX_TRACE_POINTS};
+use turgor::folds::{trace_with, Progress, TraceOptions, Vary, MAX_TRACE_POINTS};
 use turgor::InputError;
 
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
@@ -146,12 +146,25 @@ pub fn run_trace(args: TraceArgs) -> Result<(), CliError> {
         // Fails only if a handler is already installed (then that one is used).
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
     }
-    let t = trace(&cell, &load, &topts, |_, load_hat| {
+    // Ctrl-C is noticed in both phases: the continuation, then each point's outputs.
+    let t = trace_with(&cell, &load, &topts, |p| {
         if stop.load(Ordering::SeqCst) {
             return Err(turgor::Error::Stopped("interrupted (Ctrl-C)".into()));
         }
-        pb.inc(1);
-        pb.set_message(format!("{load_hat:.4e}"));
+        match p {
+            Progress::Point { load_hat, .. } => {
+                pb.inc(1);
+                pb.set_message(format!("{load_hat:.4e}"));
+            }
+            Progress::Evaluated { index, total } => {
+                if index == 0 {
+                    pb.set_length(total as u64);
+                    pb.set_position(0);
+                }
+                pb.inc(1);
+                pb.set_message("outputs and error estimates");
+            }
+        }
         Ok(())
     })?;
     pb.finish_and_clear();

@@ -519,6 +519,9 @@ fn assemble(
     })
 }
 
+/// The largest number of points of [`fold_moment`]'s search.
+const FOLD_SEARCH_POINTS: usize = 2000;
+
 /// The search bound of [`fold_moment`]: moments `μ̂ = μ/(Ȳ L_L)` up to this.
 pub const FOLD_MOMENT_BOUND: f64 = 1.0;
 
@@ -552,43 +555,62 @@ pub fn fold_moment_with(
     opts: &SolveOptions,
     mut on_progress: impl FnMut(Progress) -> Result<(), Error>,
 ) -> Result<FoldMoment, Error> {
+    let load = Load {
+        pressure,
+        moment: 0.0,
+    };
+    TraceOptions {
+        vary: Vary::Moment,
+        direction: 1.0,
+        range: (-FOLD_MOMENT_BOUND, FOLD_MOMENT_BOUND),
+        max_points: FOLD_SEARCH_POINTS,
+        max_folds: Some(1),
+        solve: *opts,
+    }
+    .validate()?;
+    let (model, start) = loaded_state(cell, &load, opts)?;
+    let scale = load_scale(cell, Vary::Moment);
+    let family = LoadFamily {
+        base: model,
+        datum: Datum::Moment,
+    };
     let mut stopped = false;
-    let t = trace_with(
-        cell,
-        &Load {
-            pressure,
-            moment: 0.0,
-        },
-        &TraceOptions {
-            vary: Vary::Moment,
-            direction: 1.0,
-            range: (-FOLD_MOMENT_BOUND, FOLD_MOMENT_BOUND),
-            max_points: 2000,
-            max_folds: Some(1),
-            solve: *opts,
-        },
-        |p| {
-            let r = on_progress(p);
+    let (branch, stop, _) = follow_branch(
+        &family,
+        start,
+        Vary::Moment,
+        scale,
+        1.0,
+        (-FOLD_MOMENT_BOUND * scale, FOLD_MOMENT_BOUND * scale),
+        (FOLD_SEARCH_POINTS, Some(1)),
+        opts,
+        |count, load_hat| {
+            let r = on_progress(Progress::Point { count, load_hat });
             stopped |= r.is_err();
             r
         },
     )?;
-    Ok(match t.folds.first() {
-        Some(f) => FoldMoment {
-            moment_hat: Some(f.load_hat),
-            equilibrium: Some(t.points[f.point].equilibrium.clone()),
-            warnings: f.warnings.clone(),
-            note: None,
-        },
-        None => FoldMoment {
+    // Only the fold's own state is evaluated (outputs and error estimate on the refined mesh).
+    match branch.folds.first() {
+        Some(f) if !stopped => {
+            let eq = branch_equilibrium(cell, &family, &branch.points[f.point_index], opts)?;
+            on_progress(Progress::Evaluated { index: 0, total: 1 })?;
+            Ok(FoldMoment {
+                moment_hat: Some(eq.moment_hat),
+                warnings: eq.warnings(),
+                equilibrium: Some(eq),
+                note: None,
+            })
+        }
+        _ => Ok(FoldMoment {
             moment_hat: None,
             equilibrium: None,
             warnings: vec![],
             note: Some(if stopped {
-                format!("the search for a fold was {}", t.stop)
+                format!("the search for a fold was {stop}")
             } else {
-                format!("no fold up to μ̂ = {FOLD_MOMENT_BOUND}: {}", t.stop)
+                format!("no fold up to μ̂ = {FOLD_MOMENT_BOUND}: {stop}")
             }),
-        },
-    })
+        }),
+    }
 }
