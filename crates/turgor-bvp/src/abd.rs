@@ -400,17 +400,90 @@ impl AbdLu {
         fixed!((5, 3) => 10, (6, 3) => 12, (11, 6) => 22, (2, 1) => 4)
     }
 
+    /// Solve `M X = B` in place for the columns of `B`, stored one after another in `cols`
+    /// (`dim()` entries each), as [`Self::solve_in_place`] solves each of them (the same
+    /// operations in the same order: the same values). For the shapes with a fixed-size kernel, four columns are swept together
+    /// (four independent recurrences instead of one). A column whose leading rows are zero
+    /// (the right boundary rows of a segment's derivative with respect to the data at its
+    /// right end) skips the forward elimination of the blocks it does not reach, and a zero
+    /// column is left as it is.
+    pub fn solve_columns(&self, cols: &mut [f64]) {
+        let dim = self.dim();
+        assert_eq!(
+            cols.len() % dim.max(1),
+            0,
+            "solve_columns: not whole columns"
+        );
+        macro_rules! fixed {
+            ($(($m:literal, $na:literal) => $w:literal),*) => {
+                match (self.m, self.na) {
+                    $(($m, $na) => self.solve_columns_fixed::<$m, $w, $na>(cols),)*
+                    _ => {
+                        for col in cols.chunks_exact_mut(dim) {
+                            if let Some(start) = self.first_block(col) {
+                                self.solve_general_from(col, start);
+                            }
+                        }
+                    }
+                }
+            };
+        }
+        fixed!((5, 3) => 10, (6, 3) => 12, (11, 6) => 22, (2, 1) => 4)
+    }
+
+    /// The first block whose forward elimination sees a nonzero entry of `rhs` (in row
+    /// order; every block before it maps zeros to zeros); `None` for a zero `rhs`.
+    fn first_block(&self, rhs: &[f64]) -> Option<usize> {
+        let first = rhs.iter().position(|v| *v != 0.0)?;
+        Some(first.saturating_sub(self.na) / self.m)
+    }
+
+    /// [`Self::solve_columns`] for the fixed-size kernels.
+    fn solve_columns_fixed<const M: usize, const W: usize, const NA: usize>(
+        &self,
+        cols: &mut [f64],
+    ) {
+        let dim = self.dim();
+        let mut starts: Vec<(usize, &mut [f64])> = cols
+            .chunks_exact_mut(dim)
+            .filter_map(|c| self.first_block(c).map(|s| (s, c)))
+            .collect();
+        let mut groups = starts.chunks_exact_mut(4);
+        for group in &mut groups {
+            let start = group.iter().map(|(s, _)| *s).min().expect("four columns");
+            let [a, b, c, d] = group else {
+                unreachable!("chunks of four")
+            };
+            self.solve_fixed_four::<M, W, NA>([&mut *a.1, &mut *b.1, &mut *c.1, &mut *d.1], start);
+        }
+        for (start, col) in groups.into_remainder() {
+            self.solve_fixed_from::<M, W, NA>(col, *start);
+        }
+    }
+
     /// [`Self::solve_in_place`] for block size `M` (`W = 2M`): the same operations in the
     /// same order as the general kernel, on stack vectors with loop bounds known at compile
     /// time.
     fn solve_fixed<const M: usize, const W: usize, const NA: usize>(&self, rhs: &mut [f64]) {
+        self.solve_fixed_from::<M, W, NA>(rhs, 0);
+    }
+
+    /// [`Self::solve_fixed`] for a right-hand side whose blocks before `start` are zero (see
+    /// [`Self::first_block`]): their forward elimination, zeros to zeros, is skipped.
+    fn solve_fixed_from<const M: usize, const W: usize, const NA: usize>(
+        &self,
+        rhs: &mut [f64],
+        start: usize,
+    ) {
         debug_assert_eq!((self.m, self.na), (M, NA));
         let na = NA;
         let q = na + M;
         debug_assert_eq!(rhs.len(), self.dim());
         let mut v = [0.0f64; W];
-        v[..na].copy_from_slice(&rhs[..na]);
-        for i in 0..self.nblocks {
+        if start == 0 {
+            v[..na].copy_from_slice(&rhs[..na]);
+        }
+        for i in start..self.nblocks {
             v[na..q].copy_from_slice(&rhs[na + i * M..na + (i + 1) * M]);
             let l = &self.lu[i * q * M..(i + 1) * q * M];
             let pv = &self.piv[i * M..(i + 1) * M];
@@ -451,6 +524,105 @@ impl AbdLu {
         }
     }
 
+    /// [`Self::solve_fixed_from`] for four columns at once, interleaved: per column the same
+    /// operations in the same order.
+    fn solve_fixed_four<const M: usize, const W: usize, const NA: usize>(
+        &self,
+        mut cols: [&mut [f64]; 4],
+        start: usize,
+    ) {
+        const K: usize = 4;
+        let na = NA;
+        let q = na + M;
+        let mut v = [[0.0f64; K]; W];
+        if start == 0 {
+            for (r, row) in v.iter_mut().enumerate().take(na) {
+                for (x, col) in row.iter_mut().zip(&cols) {
+                    *x = col[r];
+                }
+            }
+        }
+        for i in start..self.nblocks {
+            for (r, row) in v.iter_mut().enumerate().take(q).skip(na) {
+                for (x, col) in row.iter_mut().zip(&cols) {
+                    *x = col[i * M + r];
+                }
+            }
+            let l = &self.lu[i * q * M..(i + 1) * q * M];
+            let pv = &self.piv[i * M..(i + 1) * M];
+            for c in 0..M {
+                v.swap(c, pv[c]);
+                let vc = v[c];
+                for r in c + 1..q {
+                    let lr = l[r * M + c];
+                    for (x, y) in v[r].iter_mut().zip(&vc) {
+                        *x -= lr * y;
+                    }
+                }
+            }
+            for (r, row) in v.iter().enumerate().take(M) {
+                for (x, col) in row.iter().zip(cols.iter_mut()) {
+                    col[i * M + r] = *x;
+                }
+            }
+            v.copy_within(M..q, 0);
+        }
+        let mut scratch = [0.0f64; M];
+        for (k, col) in cols.iter_mut().enumerate() {
+            let carry: [f64; NA] = std::array::from_fn(|r| v[r][k]);
+            self.solve_last_block(&carry, col, &mut scratch);
+        }
+        let mut zi = [[0.0f64; K]; M];
+        let mut znext = [[0.0f64; K]; M];
+        let off = self.nblocks * M;
+        for (r, row) in znext.iter_mut().enumerate() {
+            for (x, col) in row.iter_mut().zip(&cols) {
+                *x = col[off + r];
+            }
+        }
+        for i in (0..self.nblocks).rev() {
+            for (r, row) in zi.iter_mut().enumerate() {
+                for (x, col) in row.iter_mut().zip(&cols) {
+                    *x = col[i * M + r];
+                }
+            }
+            let u = &self.u12[i * M * M..(i + 1) * M * M];
+            for r in 0..M {
+                // −0.0: the neutral element `f64::sum` starts from (signed zeros agree too).
+                let mut s = [-0.0f64; K];
+                for (c, zc) in znext.iter().enumerate() {
+                    let a = u[r * M + c];
+                    for (x, z) in s.iter_mut().zip(zc) {
+                        *x += a * z;
+                    }
+                }
+                for (x, y) in zi[r].iter_mut().zip(&s) {
+                    *x -= y;
+                }
+            }
+            let l = &self.lu[i * q * M..(i + 1) * q * M];
+            let inv = &self.inv_diag[i * M..(i + 1) * M];
+            for r in (0..M).rev() {
+                let mut s = zi[r];
+                for c in (r + 1..M).rev() {
+                    let a = l[r * M + c];
+                    for (x, z) in s.iter_mut().zip(&zi[c]) {
+                        *x -= a * z;
+                    }
+                }
+                for (x, y) in zi[r].iter_mut().zip(&s) {
+                    *x = y * inv[r];
+                }
+            }
+            for (r, row) in zi.iter().enumerate() {
+                for (x, col) in row.iter().zip(cols.iter_mut()) {
+                    col[i * M + r] = *x;
+                }
+            }
+            znext = zi;
+        }
+    }
+
     /// The last square block of both kernels: `[carry; right rows]` solved into the last
     /// block column of `rhs` (`scratch`: `m` entries).
     fn solve_last_block(&self, carry: &[f64], rhs: &mut [f64], scratch: &mut [f64]) {
@@ -465,6 +637,12 @@ impl AbdLu {
 
     /// The general kernel of [`Self::solve_in_place`] (any block size).
     fn solve_general(&self, rhs: &mut [f64]) {
+        self.solve_general_from(rhs, 0);
+    }
+
+    /// [`Self::solve_general`] for a right-hand side whose blocks before `start` are zero
+    /// (their forward elimination skipped, as in [`Self::solve_fixed_from`]).
+    fn solve_general_from(&self, rhs: &mut [f64], start: usize) {
         let m = self.m;
         let na = self.na;
         let q = na + m;
@@ -472,8 +650,12 @@ impl AbdLu {
         let mut v = vec![0.0; q];
         // Forward elimination. After step i, the transformed pivot-row values of interval i
         // are stored in rhs[i*m .. i*m+m] (these slots are already consumed) and the carry in v.
-        let mut carry = rhs[..na].to_vec();
-        for i in 0..self.nblocks {
+        let mut carry = if start == 0 {
+            rhs[..na].to_vec()
+        } else {
+            vec![0.0; na]
+        };
+        for i in start..self.nblocks {
             v[..na].copy_from_slice(&carry);
             v[na..].copy_from_slice(&rhs[na + i * m..na + (i + 1) * m]);
             let l = &self.lu[i * q * m..(i + 1) * q * m];
@@ -624,6 +806,38 @@ mod tests {
             fixed.solve_in_place(&mut x1);
             general.solve_general(&mut x2);
             assert_eq!(bits(&x1), bits(&x2), "m={m}");
+        }
+    }
+
+    #[test]
+    fn column_solves_are_single_solves() {
+        let mut seed = 0x5eed_0123_4567_89ab;
+        for &(m, na, nodes) in &[(6, 3, 17), (5, 3, 9), (4, 2, 12), (2, 1, 6)] {
+            let a = random_abd(m, na, nodes, &mut seed);
+            let lu = a.factor().expect("regular");
+            let dim = a.dim();
+            // Nine columns (two groups of four and one more): dense, zero, and nonzero only
+            // from some row on (the forward elimination skips the blocks before it).
+            let mut cols = vec![0.0; 9 * dim];
+            for (k, col) in cols.chunks_exact_mut(dim).enumerate() {
+                let first = match k {
+                    1 => dim,
+                    2 => dim - (m - na),
+                    3 => na + m + 1,
+                    5 => dim / 2,
+                    _ => 0,
+                };
+                for v in &mut col[first..] {
+                    *v = rng(&mut seed);
+                }
+            }
+            let mut single = cols.clone();
+            for col in single.chunks_exact_mut(dim) {
+                lu.solve_in_place(col);
+            }
+            lu.solve_columns(&mut cols);
+            // The same values (a zero column skipped stays +0 where its solve gives −0).
+            assert_eq!(cols, single, "m={m}");
         }
     }
 

@@ -488,10 +488,8 @@ fn factor_segment<P: MultiSegmentProblem + ?Sized>(
     let lu = jac.factor()?;
     ws.recycle(jac);
     let mut cols = global_columns(problem, &at, s, ws);
-    for col in cols.chunks_exact_mut(lu.dim()) {
-        col.iter_mut().for_each(|v| *v = -*v);
-        lu.solve_in_place(col);
-    }
+    cols.iter_mut().for_each(|v| *v = -*v);
+    lu.solve_columns(&mut cols);
     Ok((lu, cols))
 }
 
