@@ -26,7 +26,9 @@
 //! Newton's method is damped with Deuflhard's natural monotonicity test, as for one segment
 //! ([`crate::solver`]), and continues with chord steps on the same factorization while they
 //! contract fast; the mesh of each segment is refined where its residual exceeds the
-//! tolerance (scipy's rule). Exact derivatives with respect to the problem's data use the same
+//! tolerance (scipy's rule). A continuation's corrector gives up as soon as its Newton
+//! corrections stop shrinking (`crate::newton::Persistence::Corrector`): the continuation then
+//! retries a shorter step, which costs less than damped iterations to the budget. Exact derivatives with respect to the problem's data use the same
 //! factorization ([`MultiLinearization::sensitivity`]).
 
 use crate::abd::AbdLu;
@@ -36,7 +38,7 @@ use crate::continuation::{
     defect_ratio, follow, path_defect_terms, ContinuationError, ContinuationOptions, Path,
 };
 use crate::error::BvpError;
-use crate::newton::{damped_newton, rescale_weights, NewtonSystem};
+use crate::newton::{damped_newton, rescale_weights, NewtonSystem, Persistence};
 use crate::problem::{BvpProblem, DataDerivative};
 use crate::solver::{Sensitivity, Solution, SolverOptions};
 use crate::stages::Stages;
@@ -725,15 +727,16 @@ impl<P: MultiSegmentProblem + ?Sized> NewtonSystem for System<'_, P> {
     }
 }
 
-/// Damped Newton on the current meshes ([`crate::newton`]), first trying chord steps on
-/// `reuse` (a factorization of a nearby problem on the same meshes). Returns the evaluation at
-/// the converged point (its node slopes stored in `sol`), the iterations and the last
-/// factorization made.
+/// Damped Newton on the current meshes ([`crate::newton`], persisting as `persistence`
+/// says), first trying chord steps on `reuse` (a factorization of a nearby problem on the same
+/// meshes). Returns the evaluation at the converged point (its node slopes stored in `sol`),
+/// the iterations and the last factorization made.
 fn newton<P: MultiSegmentProblem + ?Sized>(
     problem: &P,
     sol: &mut MultiSolution,
     opts: &SolverOptions,
     reuse: Option<&Factorization>,
+    persistence: Persistence,
 ) -> Result<(Evaluation, usize, Option<Factorization>), BvpError> {
     let ev = evaluate(problem, sol).ok_or(BvpError::NonFinite)?;
     let reuse = reuse.filter(|f| f.same_meshes(sol));
@@ -744,7 +747,7 @@ fn newton<P: MultiSegmentProblem + ?Sized>(
         ev,
         saved: [None, None],
     };
-    let (iters, last) = damped_newton(&mut sys, opts, reuse)?;
+    let (iters, last) = damped_newton(&mut sys, opts, reuse, persistence)?;
     let System { sol, ev, .. } = sys;
     for (s, ws) in sol.segments.iter_mut().zip(&ev.ws) {
         s.f.copy_from_slice(&ws.f);
@@ -912,6 +915,18 @@ pub fn solve_multi_linearized<P: MultiSegmentProblem + ?Sized>(
     opts: &SolverOptions,
     previous: Option<&MultiLinearization>,
 ) -> Result<(MultiSolution, MultiLinearization), BvpError> {
+    solve_multi_persisting(problem, guess, opts, previous, Persistence::Budget)
+}
+
+/// [`solve_multi_linearized`], its Newton iterations persisting as `persistence` says (a
+/// continuation corrector gives up early, [`Persistence::Corrector`]).
+fn solve_multi_persisting<P: MultiSegmentProblem + ?Sized>(
+    problem: &P,
+    guess: MultiSolution,
+    opts: &SolverOptions,
+    previous: Option<&MultiLinearization>,
+    persistence: Persistence,
+) -> Result<(MultiSolution, MultiLinearization), BvpError> {
     check_shapes(problem, &guess)?;
     let mut sol = guess;
     let mut total = 0;
@@ -928,7 +943,7 @@ pub fn solve_multi_linearized<P: MultiSegmentProblem + ?Sized>(
         } else {
             carried.as_ref()
         };
-        let (ev, iters, last) = newton(problem, &mut sol, opts, reuse)?;
+        let (ev, iters, last) = newton(problem, &mut sol, opts, reuse, persistence)?;
         total += iters;
         let mut refined = false;
         worst = 0.0;
@@ -1001,7 +1016,7 @@ pub fn solve_multi_fixed_mesh<P: MultiSegmentProblem + ?Sized>(
 ) -> Result<(MultiSolution, MultiLinearization), BvpError> {
     check_shapes(problem, &guess)?;
     let mut sol = guess;
-    let (ev, iters, _) = newton(problem, &mut sol, opts, None)?;
+    let (ev, iters, _) = newton(problem, &mut sol, opts, None, Persistence::Budget)?;
     sol.newton_iterations = iters;
     sol.max_residual = f64::NAN;
     let lin = MultiLinearization {
@@ -1069,7 +1084,13 @@ impl<F: MultiFamily> Path for MultiPath<'_, F> {
         opts: &SolverOptions,
         previous: &MultiLinearization,
     ) -> Result<(MultiSolution, MultiLinearization), BvpError> {
-        solve_multi_linearized(&self.0.problem(lambda), guess, opts, Some(previous))
+        solve_multi_persisting(
+            &self.0.problem(lambda),
+            guess,
+            opts,
+            Some(previous),
+            Persistence::Corrector,
+        )
     }
     fn admissible(&self, lambda: f64, state: &MultiSolution) -> bool {
         self.0.admissible(lambda, state)

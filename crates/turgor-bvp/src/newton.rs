@@ -70,6 +70,21 @@ pub(crate) fn rescale_weights(w: &mut [f64], new: &[f64]) {
     }
 }
 
+/// How far [`damped_newton`] persists from a poor starting point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Persistence {
+    /// Up to the iteration budget (`max_newton_iterations`).
+    Budget,
+    /// A continuation corrector from a predicted guess: give up as soon as, after two
+    /// damped iterations, the Newton correction is no smaller than the first one. The guess
+    /// is then outside the region where Newton converges (the corrections of the failing
+    /// corrector steps of a 4- or 6-cell chain grow steadily, from 0.2 to 3–10 in twelve
+    /// iterations), and the continuation's shorter retry costs less than iterating to the
+    /// budget; a corrector that does converge from a rough guess has its corrections shrink
+    /// by then (0.195, 0.206, 0.094, … on the 6-cell device).
+    Corrector,
+}
+
 /// Damped Newton from the system's current iterate (module documentation), first trying
 /// chord steps on `reuse` (a factorization of a nearby problem in the same unknowns). On
 /// success the iterate is the converged one, its residual evaluated; returns the iterations
@@ -79,6 +94,7 @@ pub(crate) fn damped_newton<S: NewtonSystem>(
     sys: &mut S,
     opts: &SolverOptions,
     reuse: Option<&S::Factor>,
+    persistence: Persistence,
 ) -> Result<(usize, Option<S::Factor>), BvpError> {
     if !sys.residual() {
         return Err(BvpError::NonFinite);
@@ -93,6 +109,7 @@ pub(crate) fn damped_newton<S: NewtonSystem>(
         }
     }
     let mut last = f64::INFINITY;
+    let mut first = f64::INFINITY;
     let (mut delta, mut simp) = (Vec::new(), Vec::new());
     for it in 0..opts.max_newton_iterations {
         if it > 0 {
@@ -105,6 +122,14 @@ pub(crate) fn damped_newton<S: NewtonSystem>(
             return Err(BvpError::NonFinite);
         }
         last = nrm;
+        if it == 0 {
+            first = nrm;
+        } else if it >= 2 && persistence == Persistence::Corrector && nrm >= first {
+            return Err(BvpError::NewtonFailed {
+                iterations: it + 1,
+                step_norm: nrm,
+            });
+        }
         if nrm < tol {
             sys.apply(&delta, 1.0);
             if !sys.residual() {

@@ -4,7 +4,7 @@
 use crate::abd::{AbdLu, AbdMatrix};
 use crate::collocation::{self, Workspace};
 use crate::error::BvpError;
-use crate::newton::{damped_newton, rescale_weights, NewtonSystem};
+use crate::newton::{damped_newton, rescale_weights, NewtonSystem, Persistence};
 use crate::problem::{BvpProblem, DataDerivative};
 use crate::stages::{Linearized, Stages};
 
@@ -367,7 +367,7 @@ fn newton_generic<S: Scheme, P: BvpProblem + ?Sized>(
         res: vec![0.0; size],
         saved: Default::default(),
     };
-    let (iters, _) = damped_newton(&mut sys, opts, reuse)?;
+    let (iters, _) = damped_newton(&mut sys, opts, reuse, Persistence::Budget)?;
     let OneSegment { sol, ws, res, .. } = sys;
     sol.f.copy_from_slice(S::slopes(&ws));
     Ok((ws, res, iters))
