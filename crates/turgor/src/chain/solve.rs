@@ -275,18 +275,32 @@ fn evaluate(
             "the re-solve on the bisected meshes for the error estimate failed: tighten --tol",
         )
     };
-    // 4th order: |Δ|/15 is Richardson's estimate of the bisected meshes' error; × 3 safety.
-    let divisor = 5.0;
+    // 4th order: after k bisections the error falls 16^k-fold, and |Δ|/(16^k − 1) is
+    // Richardson's estimate of the finer solution's error; × 3 safety (k = 1: |Δ|/5).
+    let divisor = |k: i32| (16f64.powi(k) - 1.0) / 3.0;
     let mut coarse: Measures = measures(model, sol, &lin.stages());
     let mut current = sol.bisected();
+    let mut bisections = 1;
     let (fine_sol, fine, estimate) = loop {
         let (fine_sol, fine_lin) = solve_multi_fixed_mesh(model, current, &sopts).map_err(fail)?;
         let fine = measures(model, &fine_sol, &fine_lin.stages());
-        let estimate = coarse.distance(&fine) / divisor;
+        let estimate = coarse.distance(&fine) / divisor(bisections);
         if estimate <= opts.error_tol || 2 * fine_sol.nodes() > sopts.max_nodes {
             break (fine_sol, fine, estimate);
         }
-        current = fine_sol.bisected();
+        // Bisect as often as the 16-fold fall per bisection says the tolerance needs (within
+        // the node budget), and compare with this solution: the levels in between are not
+        // solved (the §V device's 4-cell chain at error_tol 1e-8 needs two more bisections
+        // after the first; the middle one cost 30 % of its error estimate).
+        bisections = 1;
+        let mut next = fine_sol.bisected();
+        while estimate / 16f64.powi(bisections) > opts.error_tol
+            && 2 * next.nodes() <= sopts.max_nodes
+        {
+            next = next.bisected();
+            bisections += 1;
+        }
+        current = next;
         coarse = fine;
     };
     let all_finite = fine
