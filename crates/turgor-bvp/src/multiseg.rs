@@ -564,20 +564,29 @@ fn refresh<P: MultiSegmentProblem + ?Sized>(
 }
 
 impl Factorization {
-    /// `−J⁻¹ (F, G)` for residuals `res` of the segments (ABD row order, consumed as the
-    /// work buffers) and `coupling` of the coupling rows.
-    fn solve<P: MultiSegmentProblem + ?Sized>(
+    /// `−J⁻¹ (F, G)` for residuals `res` of the segments (ABD row order) and `coupling` of
+    /// the coupling rows, as one flat step in `out`: the segments' node-major state changes
+    /// one after another, then the globals'.
+    fn solve_into<P: MultiSegmentProblem + ?Sized>(
         &self,
         problem: &P,
-        mut res: Vec<Vec<f64>>,
+        res: &[Vec<f64>],
         coupling: &[f64],
-    ) -> Step {
+        out: &mut Vec<f64>,
+    ) {
+        out.clear();
         // δ⁰_k = −A_k⁻¹ F_k
-        for (r, lu) in res.iter_mut().zip(&self.lus) {
-            r.iter_mut().for_each(|v| *v = -*v);
-            lu.solve_in_place(r);
+        let mut offsets = Vec::with_capacity(res.len() + 1);
+        for (r, lu) in res.iter().zip(&self.lus) {
+            let start = out.len();
+            offsets.push(start);
+            out.extend(r.iter().map(|v| -v));
+            lu.solve_in_place(&mut out[start..]);
         }
-        let mut rhs: Vec<f64> = coupling.iter().map(|v| -v).collect();
+        let globals = out.len();
+        offsets.push(globals);
+        out.extend(coupling.iter().map(|v| -v));
+        let (segs, rhs) = out.split_at_mut(globals);
         for &(row, seg, end, state, v) in &self.coupling.ends {
             let n = problem.n_states(seg);
             let nodes = self.meshes[seg].len();
@@ -585,23 +594,45 @@ impl Factorization {
                 End::Left => 0,
                 End::Right => nodes - 1,
             };
-            rhs[row] -= v * res[seg][node * n + state];
+            rhs[row] -= v * segs[offsets[seg] + node * n + state];
         }
-        self.reduced.solve_in_place(&mut rhs);
-        for (seg, d) in res.iter_mut().enumerate() {
+        self.reduced.solve_in_place(rhs);
+        // δy_k = δ⁰_k + X_k δg_k
+        for (seg, x) in self.x.iter().enumerate() {
+            let d = &mut segs[offsets[seg]..offsets[seg + 1]];
             let dim = d.len();
             for (c, &gcol) in problem.segment_globals(seg).iter().enumerate() {
                 let dg = rhs[gcol];
                 if dg != 0.0 {
-                    for (v, x) in d.iter_mut().zip(&self.x[seg][c * dim..(c + 1) * dim]) {
+                    for (v, x) in d.iter_mut().zip(&x[c * dim..(c + 1) * dim]) {
                         *v += x * dg;
                     }
                 }
             }
         }
+    }
+
+    /// [`Self::solve_into`], the step split into the segments' and the globals'.
+    fn solve<P: MultiSegmentProblem + ?Sized>(
+        &self,
+        problem: &P,
+        res: &[Vec<f64>],
+        coupling: &[f64],
+    ) -> Step {
+        let mut flat = Vec::new();
+        self.solve_into(problem, res, coupling, &mut flat);
+        let mut rest = &flat[..];
+        let segs = res
+            .iter()
+            .map(|r| {
+                let (d, tail) = rest.split_at(r.len());
+                rest = tail;
+                d.to_vec()
+            })
+            .collect();
         Step {
-            segs: res,
-            globals: rhs,
+            segs,
+            globals: rest.to_vec(),
         }
     }
 
@@ -664,12 +695,7 @@ impl<P: MultiSegmentProblem + ?Sized> NewtonSystem for System<'_, P> {
         factor(self.problem, self.sol, &mut self.ev)
     }
     fn correction(&mut self, f: &Factorization, out: &mut Vec<f64>) {
-        let step = f.solve(self.problem, self.ev.res.clone(), &self.ev.coupling);
-        out.clear();
-        for d in &step.segs {
-            out.extend_from_slice(d);
-        }
-        out.extend_from_slice(&step.globals);
+        f.solve_into(self.problem, &self.ev.res, &self.ev.coupling, out);
     }
     fn norm(&self, step: &[f64]) -> f64 {
         let mut worst = 0.0f64;
@@ -830,7 +856,7 @@ impl MultiLinearization {
         let mut gq = vec![0.0; problem.n_globals()];
         d.coupling_dq(&ends, &sol.globals, &mut gq);
         let fac = self.fac.as_ref().expect("factored above");
-        let step = fac.solve(problem, rows, &gq);
+        let step = fac.solve(problem, &rows, &gq);
         // The slopes' derivatives: ∂f/∂y dy + ∂f/∂g dg + ∂f/∂q, the middle term added to the
         // datum's own ∂f/∂q where the segment's f depends on its globals.
         let mut stages = Vec::with_capacity(sol.segments.len());
