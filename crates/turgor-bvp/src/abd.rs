@@ -91,6 +91,7 @@ impl AbdMatrix {
 
     /// `y = M x` (for tests and residual checks). `x` has `dim()` entries; `y` is in row
     /// order: left rows, then the interval rows, then the right rows.
+    #[allow(clippy::needless_range_loop)] // index loops, as in the formulas
     pub fn mul_vec(&self, x: &[f64]) -> Vec<f64> {
         let m = self.m;
         let na = self.na;
@@ -141,6 +142,7 @@ impl AbdMatrix {
     /// straight to the factor), so whole rows can be swapped and updated at full width,
     /// which the compiler unrolls and vectorises. Entries left of the pivot column are zero
     /// in every active row, so the full-width update changes nothing there.
+    #[allow(clippy::needless_range_loop)] // index loops, as in the formulas
     fn factor_fixed<const M: usize, const W: usize, const NA: usize>(
         &self,
     ) -> Result<AbdLu, BvpError> {

@@ -84,6 +84,7 @@ impl BandMatrix {
 
     /// Factor by Gaussian elimination with partial (row) pivoting. Fails on a zero or
     /// non-finite pivot.
+    #[allow(clippy::needless_range_loop)] // index loops, as in the formulas
     pub fn factor(mut self) -> Result<BandLu, BvpError> {
         let (n, kl, ku) = (self.n, self.kl, self.ku);
         let mut piv = vec![0usize; n];
@@ -142,6 +143,7 @@ impl BandLu {
     }
 
     /// Solve `A x = b` in place.
+    #[allow(clippy::needless_range_loop)] // index loops, as in the formulas
     pub fn solve_in_place(&self, b: &mut [f64]) {
         let m = &self.m;
         let (n, kl, ku) = (m.n, m.kl, m.ku);

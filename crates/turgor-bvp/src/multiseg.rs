@@ -655,8 +655,11 @@ struct System<'a, P: ?Sized> {
     ev: Evaluation,
     /// Weights of the Newton norm per segment state and per global.
     w: (Vec<Vec<f64>>, Vec<f64>),
-    saved: [Option<(Vec<Vec<f64>>, Vec<f64>)>; 2],
+    saved: [Option<Iterate>; 2],
 }
+
+/// A saved iterate: per segment its node values, and the globals.
+type Iterate = (Vec<Vec<f64>>, Vec<f64>);
 
 /// Weights of the Newton norm: `1/(1 + scale)` per state of each segment and per global, the
 /// scale `max |component|` unless the problem says otherwise

@@ -252,6 +252,7 @@ impl Solution {
 }
 
 /// Weights of the Newton norm: `1 / (1 + max |component|)` per state and parameter.
+#[allow(clippy::needless_range_loop)] // index loops, as in the formulas
 pub(crate) fn weights(sol: &Solution, k: usize) -> Vec<f64> {
     let n = sol.n;
     let m = n + k;

@@ -839,8 +839,11 @@ fn draw_actuator<DB: DrawingBackend>(
     legend(&mut chart, SeriesLabelPosition::UpperRight, 13)
 }
 
+/// Per clamping angle its label and the shapes at several 𝒫 ([`outline_data`]).
+pub type Outlines = Vec<(String, Vec<(f64, Shape)>)>;
+
 /// Outlines to scale: the three regimes of Fig. 2 (Θ > Θ_max, Θ_max, Θ < Θ_max) at several 𝒫.
-pub fn outline_data(opts: &SolveOptions) -> Result<Vec<(String, Vec<(f64, Shape)>)>, CliError> {
+pub fn outline_data(opts: &SolveOptions) -> Result<Outlines, CliError> {
     let tm = theta_max(paper::ASPECT);
     let thetas = [
         (3.0 * PI / 8.0, "① Θ = 3π/8 > Θmax".to_string()),

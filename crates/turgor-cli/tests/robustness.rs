@@ -230,8 +230,8 @@ fn output_paths_are_checked_before_solving() {
     // A long sweep (5 Θ × 2000 states) would take many seconds: the check comes first.
     let heavy = ["sweep", "--quiet", "--points", "2000", "--out"];
     for (args, shown) in [
-        (vec![&heavy[..], &[s(&missing)]].concat(), s(&missing)),
-        (vec![&heavy[..], &[s(dir.path())]].concat(), s(dir.path())),
+        ([&heavy[..], &[s(&missing)]].concat(), s(&missing)),
+        ([&heavy[..], &[s(dir.path())]].concat(), s(dir.path())),
         (vec!["solve", "--shape", s(&missing)], s(&missing)),
         (vec!["figures", "--out", s(&file)], s(&file)),
         (vec!["report", "--out", s(&file)], s(&file)),

@@ -691,8 +691,7 @@ pub fn chain_svg(eq: &crate::chain::ChainEquilibrium, lref: f64, opts: &DrawOpti
             })
             .unwrap_or_default()
     };
-    let cells: Vec<(Vec<[f64; 2]>, Vec<[f64; 2]>)> =
-        (1..=n).map(|j| (wall(j, true), wall(j, false))).collect();
+    let cells: Vec<_> = (1..=n).map(|j| (wall(j, true), wall(j, false))).collect();
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for p in cells
         .iter()
