@@ -26,7 +26,9 @@
 //! Newton's method is damped with Deuflhard's natural monotonicity test, as for one segment
 //! ([`crate::solver`]), and continues with chord steps on the same factorization while they
 //! contract fast; the mesh of each segment is refined where its residual exceeds the
-//! tolerance (scipy's rule). Exact derivatives with respect to the problem's data use the same
+//! tolerance (scipy's rule). A continuation's corrector gives up as soon as its Newton
+//! corrections stop shrinking (`crate::newton::Persistence::Corrector`): the continuation then
+//! retries a shorter step, which costs less than damped iterations to the budget. Exact derivatives with respect to the problem's data use the same
 //! factorization ([`MultiLinearization::sensitivity`]).
 
 use crate::abd::AbdLu;
@@ -36,7 +38,7 @@ use crate::continuation::{
     defect_ratio, follow, path_defect_terms, ContinuationError, ContinuationOptions, Path,
 };
 use crate::error::BvpError;
-use crate::newton::{damped_newton, rescale_weights, NewtonSystem};
+use crate::newton::{damped_newton, rescale_weights, NewtonSystem, Persistence};
 use crate::problem::{BvpProblem, DataDerivative};
 use crate::solver::{Sensitivity, Solution, SolverOptions};
 use crate::stages::Stages;
@@ -488,10 +490,8 @@ fn factor_segment<P: MultiSegmentProblem + ?Sized>(
     let lu = jac.factor()?;
     ws.recycle(jac);
     let mut cols = global_columns(problem, &at, s, ws);
-    for col in cols.chunks_exact_mut(lu.dim()) {
-        col.iter_mut().for_each(|v| *v = -*v);
-        lu.solve_in_place(col);
-    }
+    cols.iter_mut().for_each(|v| *v = -*v);
+    lu.solve_columns(&mut cols);
     Ok((lu, cols))
 }
 
@@ -564,20 +564,29 @@ fn refresh<P: MultiSegmentProblem + ?Sized>(
 }
 
 impl Factorization {
-    /// `−J⁻¹ (F, G)` for residuals `res` of the segments (ABD row order, consumed as the
-    /// work buffers) and `coupling` of the coupling rows.
-    fn solve<P: MultiSegmentProblem + ?Sized>(
+    /// `−J⁻¹ (F, G)` for residuals `res` of the segments (ABD row order) and `coupling` of
+    /// the coupling rows, as one flat step in `out`: the segments' node-major state changes
+    /// one after another, then the globals'.
+    fn solve_into<P: MultiSegmentProblem + ?Sized>(
         &self,
         problem: &P,
-        mut res: Vec<Vec<f64>>,
+        res: &[Vec<f64>],
         coupling: &[f64],
-    ) -> Step {
+        out: &mut Vec<f64>,
+    ) {
+        out.clear();
         // δ⁰_k = −A_k⁻¹ F_k
-        for (r, lu) in res.iter_mut().zip(&self.lus) {
-            r.iter_mut().for_each(|v| *v = -*v);
-            lu.solve_in_place(r);
+        let mut offsets = Vec::with_capacity(res.len() + 1);
+        for (r, lu) in res.iter().zip(&self.lus) {
+            let start = out.len();
+            offsets.push(start);
+            out.extend(r.iter().map(|v| -v));
+            lu.solve_in_place(&mut out[start..]);
         }
-        let mut rhs: Vec<f64> = coupling.iter().map(|v| -v).collect();
+        let globals = out.len();
+        offsets.push(globals);
+        out.extend(coupling.iter().map(|v| -v));
+        let (segs, rhs) = out.split_at_mut(globals);
         for &(row, seg, end, state, v) in &self.coupling.ends {
             let n = problem.n_states(seg);
             let nodes = self.meshes[seg].len();
@@ -585,23 +594,45 @@ impl Factorization {
                 End::Left => 0,
                 End::Right => nodes - 1,
             };
-            rhs[row] -= v * res[seg][node * n + state];
+            rhs[row] -= v * segs[offsets[seg] + node * n + state];
         }
-        self.reduced.solve_in_place(&mut rhs);
-        for (seg, d) in res.iter_mut().enumerate() {
+        self.reduced.solve_in_place(rhs);
+        // δy_k = δ⁰_k + X_k δg_k
+        for (seg, x) in self.x.iter().enumerate() {
+            let d = &mut segs[offsets[seg]..offsets[seg + 1]];
             let dim = d.len();
             for (c, &gcol) in problem.segment_globals(seg).iter().enumerate() {
                 let dg = rhs[gcol];
                 if dg != 0.0 {
-                    for (v, x) in d.iter_mut().zip(&self.x[seg][c * dim..(c + 1) * dim]) {
+                    for (v, x) in d.iter_mut().zip(&x[c * dim..(c + 1) * dim]) {
                         *v += x * dg;
                     }
                 }
             }
         }
+    }
+
+    /// [`Self::solve_into`], the step split into the segments' and the globals'.
+    fn solve<P: MultiSegmentProblem + ?Sized>(
+        &self,
+        problem: &P,
+        res: &[Vec<f64>],
+        coupling: &[f64],
+    ) -> Step {
+        let mut flat = Vec::new();
+        self.solve_into(problem, res, coupling, &mut flat);
+        let mut rest = &flat[..];
+        let segs = res
+            .iter()
+            .map(|r| {
+                let (d, tail) = rest.split_at(r.len());
+                rest = tail;
+                d.to_vec()
+            })
+            .collect();
         Step {
-            segs: res,
-            globals: rhs,
+            segs,
+            globals: rest.to_vec(),
         }
     }
 
@@ -624,8 +655,11 @@ struct System<'a, P: ?Sized> {
     ev: Evaluation,
     /// Weights of the Newton norm per segment state and per global.
     w: (Vec<Vec<f64>>, Vec<f64>),
-    saved: [Option<(Vec<Vec<f64>>, Vec<f64>)>; 2],
+    saved: [Option<Iterate>; 2],
 }
+
+/// A saved iterate: per segment its node values, and the globals.
+type Iterate = (Vec<Vec<f64>>, Vec<f64>);
 
 /// Weights of the Newton norm: `1/(1 + scale)` per state of each segment and per global, the
 /// scale `max |component|` unless the problem says otherwise
@@ -664,12 +698,7 @@ impl<P: MultiSegmentProblem + ?Sized> NewtonSystem for System<'_, P> {
         factor(self.problem, self.sol, &mut self.ev)
     }
     fn correction(&mut self, f: &Factorization, out: &mut Vec<f64>) {
-        let step = f.solve(self.problem, self.ev.res.clone(), &self.ev.coupling);
-        out.clear();
-        for d in &step.segs {
-            out.extend_from_slice(d);
-        }
-        out.extend_from_slice(&step.globals);
+        f.solve_into(self.problem, &self.ev.res, &self.ev.coupling, out);
     }
     fn norm(&self, step: &[f64]) -> f64 {
         let mut worst = 0.0f64;
@@ -727,15 +756,16 @@ impl<P: MultiSegmentProblem + ?Sized> NewtonSystem for System<'_, P> {
     }
 }
 
-/// Damped Newton on the current meshes ([`crate::newton`]), first trying chord steps on
-/// `reuse` (a factorization of a nearby problem on the same meshes). Returns the evaluation at
-/// the converged point (its node slopes stored in `sol`), the iterations and the last
-/// factorization made.
+/// Damped Newton on the current meshes ([`crate::newton`], persisting as `persistence`
+/// says), first trying chord steps on `reuse` (a factorization of a nearby problem on the same
+/// meshes). Returns the evaluation at the converged point (its node slopes stored in `sol`),
+/// the iterations and the last factorization made.
 fn newton<P: MultiSegmentProblem + ?Sized>(
     problem: &P,
     sol: &mut MultiSolution,
     opts: &SolverOptions,
     reuse: Option<&Factorization>,
+    persistence: Persistence,
 ) -> Result<(Evaluation, usize, Option<Factorization>), BvpError> {
     let ev = evaluate(problem, sol).ok_or(BvpError::NonFinite)?;
     let reuse = reuse.filter(|f| f.same_meshes(sol));
@@ -746,7 +776,7 @@ fn newton<P: MultiSegmentProblem + ?Sized>(
         ev,
         saved: [None, None],
     };
-    let (iters, last) = damped_newton(&mut sys, opts, reuse)?;
+    let (iters, last) = damped_newton(&mut sys, opts, reuse, persistence)?;
     let System { sol, ev, .. } = sys;
     for (s, ws) in sol.segments.iter_mut().zip(&ev.ws) {
         s.f.copy_from_slice(&ws.f);
@@ -829,7 +859,7 @@ impl MultiLinearization {
         let mut gq = vec![0.0; problem.n_globals()];
         d.coupling_dq(&ends, &sol.globals, &mut gq);
         let fac = self.fac.as_ref().expect("factored above");
-        let step = fac.solve(problem, rows, &gq);
+        let step = fac.solve(problem, &rows, &gq);
         // The slopes' derivatives: ∂f/∂y dy + ∂f/∂g dg + ∂f/∂q, the middle term added to the
         // datum's own ∂f/∂q where the segment's f depends on its globals.
         let mut stages = Vec::with_capacity(sol.segments.len());
@@ -914,6 +944,18 @@ pub fn solve_multi_linearized<P: MultiSegmentProblem + ?Sized>(
     opts: &SolverOptions,
     previous: Option<&MultiLinearization>,
 ) -> Result<(MultiSolution, MultiLinearization), BvpError> {
+    solve_multi_persisting(problem, guess, opts, previous, Persistence::Budget)
+}
+
+/// [`solve_multi_linearized`], its Newton iterations persisting as `persistence` says (a
+/// continuation corrector gives up early, [`Persistence::Corrector`]).
+fn solve_multi_persisting<P: MultiSegmentProblem + ?Sized>(
+    problem: &P,
+    guess: MultiSolution,
+    opts: &SolverOptions,
+    previous: Option<&MultiLinearization>,
+    persistence: Persistence,
+) -> Result<(MultiSolution, MultiLinearization), BvpError> {
     check_shapes(problem, &guess)?;
     let mut sol = guess;
     let mut total = 0;
@@ -930,7 +972,7 @@ pub fn solve_multi_linearized<P: MultiSegmentProblem + ?Sized>(
         } else {
             carried.as_ref()
         };
-        let (ev, iters, last) = newton(problem, &mut sol, opts, reuse)?;
+        let (ev, iters, last) = newton(problem, &mut sol, opts, reuse, persistence)?;
         total += iters;
         let mut refined = false;
         worst = 0.0;
@@ -1003,7 +1045,7 @@ pub fn solve_multi_fixed_mesh<P: MultiSegmentProblem + ?Sized>(
 ) -> Result<(MultiSolution, MultiLinearization), BvpError> {
     check_shapes(problem, &guess)?;
     let mut sol = guess;
-    let (ev, iters, _) = newton(problem, &mut sol, opts, None)?;
+    let (ev, iters, _) = newton(problem, &mut sol, opts, None, Persistence::Budget)?;
     sol.newton_iterations = iters;
     sol.max_residual = f64::NAN;
     let lin = MultiLinearization {
@@ -1071,7 +1113,13 @@ impl<F: MultiFamily> Path for MultiPath<'_, F> {
         opts: &SolverOptions,
         previous: &MultiLinearization,
     ) -> Result<(MultiSolution, MultiLinearization), BvpError> {
-        solve_multi_linearized(&self.0.problem(lambda), guess, opts, Some(previous))
+        solve_multi_persisting(
+            &self.0.problem(lambda),
+            guess,
+            opts,
+            Some(previous),
+            Persistence::Corrector,
+        )
     }
     fn admissible(&self, lambda: f64, state: &MultiSolution) -> bool {
         self.0.admissible(lambda, state)
