@@ -79,5 +79,6 @@ fn a_stopped_fold_moment_search_says_so() {
         "{note}"
     );
     let f = fold_moment_with(&cell, 1e-6, &opts.solve, |_| Ok(())).unwrap();
-    assert!((f.moment_hat.unwrap() - 3.6128545958e-3).abs() < 1e-12);
+    // `--tol 1e-8` gives 3.6128526688108e-3.
+    assert!((f.moment_hat.unwrap() - 3.6128526688108e-3).abs() < 1e-12);
 }
