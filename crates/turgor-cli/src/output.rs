@@ -239,6 +239,18 @@ fn json_values(eq: &Equilibrium, mode: Mode, warnings: &[Warning]) -> Value {
     Value::Object(m)
 }
 
+/// The CSV cells of an equilibrium's fields ([`fields`]): empty where undefined.
+fn csv_fields(eq: &Equilibrium, mode: Mode) -> Vec<String> {
+    fields(eq, mode)
+        .iter()
+        .map(|(k, v)| match v {
+            Some(x) if *k == "nodes" => format!("{x:.0}"),
+            Some(x) => format!("{x:e}"),
+            None => String::new(),
+        })
+        .collect()
+}
+
 /// CSV of sweep rows: a header of keys, one row per state, empty cells where undefined, and
 /// two text columns: `status` (`ok`, or why a path stopped) and `warnings`.
 pub fn write_csv(w: &mut dyn Write, rows: &[SweepRow], mode: Mode) -> std::io::Result<()> {
@@ -249,14 +261,7 @@ pub fn write_csv(w: &mut dyn Write, rows: &[SweepRow], mode: Mode) -> std::io::R
     for row in rows {
         match row {
             SweepRow::Done(eq, warnings) => {
-                let mut rec: Vec<String> = fields(eq, mode)
-                    .iter()
-                    .map(|(k, v)| match v {
-                        Some(x) if *k == "nodes" => format!("{x:.0}"),
-                        Some(x) => format!("{x:e}"),
-                        None => String::new(),
-                    })
-                    .collect();
+                let mut rec = csv_fields(eq, mode);
                 rec.push("ok".into());
                 rec.push(warnings_text(warnings));
                 wr.write_record(rec).map_err(csv_io)?;
@@ -383,14 +388,7 @@ pub fn write_trace_csv(w: &mut dyn Write, trace: &Trace, mode: Mode) -> std::io:
     wr.write_record(field_names(mode).iter().copied().chain(TRACE_KEYS))
         .map_err(csv_io)?;
     for p in &trace.points {
-        let mut rec: Vec<String> = fields(&p.equilibrium, mode)
-            .iter()
-            .map(|(k, v)| match v {
-                Some(x) if *k == "nodes" => format!("{x:.0}"),
-                Some(x) => format!("{x:e}"),
-                None => String::new(),
-            })
-            .collect();
+        let mut rec = csv_fields(&p.equilibrium, mode);
         rec.push(format!("{:e}", p.arclength));
         rec.push(fold_text(p.fold).into());
         rec.push(

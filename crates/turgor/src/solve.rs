@@ -603,6 +603,10 @@ impl Discretization for BranchCell<'_> {
     }
 }
 
+/// The smallest load (`𝒫`, `μ/(Ȳ L̄)`) a branch point's load change between meshes is taken
+/// relative to ([`evaluate_with`]).
+const LOAD_CHANGE_FLOOR: f64 = 1e-9;
+
 /// `|λ̇|` (unit tangent) at which a fold is located on a refined mesh (that of
 /// [`turgor_bvp::arclength::ArclengthOptions::fold_tol`] by default).
 const FOLD_TOL: f64 = 1e-9;
@@ -885,13 +889,11 @@ fn evaluate_with<D: Discretization, L: Linearized>(
     let (fine_out, error_estimate) = loop {
         let (fine, mut lin, moved) = disc.refine::<L>(&coarse_out.0, opts).map_err(&fail)?;
         fine_model = moved.unwrap_or(fine_model);
-        let load_change = [
-            rel(fine_model.pressure, coarse_model.pressure),
-            rel(fine_model.moment, coarse_model.moment),
-        ]
-        .into_iter()
-        .filter(|v| v.is_finite())
-        .fold(0.0, f64::max);
+        // Relative to the load, with a floor: a load at round-off from zero (the start of a
+        // moment trace at μ = 0) does not have a relative error.
+        let change = |f: f64, c: f64| (f - c).abs() / c.abs().max(LOAD_CHANGE_FLOOR);
+        let load_change = change(fine_model.pressure, coarse_model.pressure)
+            .max(change(fine_model.moment, coarse_model.moment));
         let fine_out = measure(fine, &mut lin, &fine_model)?;
         let estimate = difference(&coarse_out, &fine_out).max(load_change) / divisor;
         coarse_model = fine_model;

@@ -43,7 +43,10 @@ fn both_phases_are_reported_and_the_trace_equals_the_plain_one() {
     let n = t.points.len();
     assert!(n >= 3 && found == n, "{n} points, {found} found");
     assert_eq!(evaluated, (0..n).map(|i| (i, n)).collect::<Vec<_>>());
-    assert_eq!(t, trace(&cell, &load, &opts, |_, _| Ok(())).unwrap());
+    // (Compared as text: the refined meshes' solutions carry `max_residual = NaN`, which
+    // `==` never equals.)
+    let plain = trace(&cell, &load, &opts, |_, _| Ok(())).unwrap();
+    assert_eq!(format!("{t:?}"), format!("{plain:?}"));
 }
 
 #[test]
