@@ -471,23 +471,24 @@ fn the_dimensionless_outputs_do_not_depend_on_the_units() {
 
 #[test]
 fn continuation_and_tolerance_messages_say_what_to_do() {
-    // A huge moment: the first step is reduced, and the real fold is reported (as for 1).
+    // A huge moment: the first step is reduced, and the real fold is reported (as for 1),
+    // located exactly (pseudo-arclength): the same number for both.
     let fold = |m: &str| {
         let out = turgor(&["solve", "--moment", m]);
         assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
         let e = stderr(&out);
-        let at = e.find("fold (snap-through) near μ/(Ȳ L̄) = ").unwrap();
+        let key = "folds (snap-through) at μ/(Ȳ L̄) = ";
+        let at = e.find(key).unwrap() + key.len();
         e[at..]
             .split_whitespace()
-            .nth(6)
+            .next()
             .unwrap()
-            .trim_end_matches(',')
             .parse::<f64>()
             .unwrap()
     };
     let (huge, one) = (fold("1e26"), fold("1"));
     assert!(
-        (huge / one - 1.0).abs() < 1e-3 && one > 0.02,
+        (huge / one - 1.0).abs() < 1e-12 && one > 0.02,
         "{huge} vs {one}"
     );
     let out = turgor(&["solve", "--tol", "1e-13"]);
