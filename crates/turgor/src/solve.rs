@@ -548,9 +548,10 @@ impl Discretization for MirroredCell {
 
 /// A state on a branch traced through folds ([`crate::folds`]): the whole cell, without the
 /// moduli (at a fold the Newton matrix at fixed load is singular and `dκ/dμ`, `dA/dp` are
-/// infinite), its error estimate from the same point of the branch on the bisected mesh
-/// ([`turgor_bvp::arclength::resolve_on_mesh`]: at a fold the bisected mesh's branch may not
-/// reach the coarse mesh's load).
+/// infinite), its error estimate from the re-solve on the bisected mesh at the same load, or,
+/// at and near a fold (where the bisected mesh's branch may not reach the coarse mesh's load),
+/// from the same point of the branch on the bisected mesh
+/// ([`turgor_bvp::arclength::resolve_on_mesh`]).
 struct BranchCell<'a> {
     model: CellModel,
     family: &'a LoadFamily,
@@ -576,6 +577,15 @@ impl Discretization for BranchCell<'_> {
     ) -> Result<(Solution, L, Option<CellModel>), turgor_bvp::BvpError> {
         // The branch's points are 4th-order collocation solutions (`branch_equilibrium`).
         debug_assert_eq!(L::SCHEME.order, 4);
+        // Away from a fold, the re-solve at the same load (the load stays exact); where that
+        // fails (near a fold the refined mesh's branch may not reach this load) and at a fold,
+        // the same point of the branch on the refined mesh.
+        if !self.point.is_fold {
+            let guess = coarse.resample(coarse.bisected_mesh());
+            if let Ok((fine, lin)) = L::solve_fixed_mesh(&self.model, guess, &opts.solver()) {
+                return Ok((fine, lin, None));
+            }
+        }
         let (lambda, fine) = turgor_bvp::arclength::resolve_on_mesh(
             self.family,
             self.point,
