@@ -718,7 +718,7 @@ impl<'a, F: Family> FamilyArc<'a, F> {
 type TwoPointState = ArcState<Solution, Sensitivity, TwoPointWork>;
 
 /// Locate `s` in the mesh `x`: interval and relative position.
-fn locate(x: &[f64], s: f64) -> (usize, f64) {
+pub(crate) fn locate(x: &[f64], s: f64) -> (usize, f64) {
     let nodes = x.len();
     let i = x
         .partition_point(|&v| v <= s)
@@ -731,7 +731,7 @@ fn locate(x: &[f64], s: f64) -> (usize, f64) {
 /// `(1/L) ∫ g(s, u(s)) ds` over the mesh `x` (length `L`) by Simpson's rule on the Lobatto
 /// midpoint stages, with `u` given at the nodes (`uy`, slopes `uf`; `n` per node) and
 /// `g(s, u, scratch)` (`scratch`: `n` entries).
-fn mean_product(
+pub(crate) fn mean_product(
     x: &[f64],
     n: usize,
     uy: &[f64],
@@ -1305,11 +1305,25 @@ pub fn resolve_on_mesh<F: Family>(
         )
     };
     let (at0, f0) = solve_at(0.0, None)?;
-    let Some(fold_tol) = fold else {
-        return Ok(finish(at0));
-    };
+    match fold {
+        None => Ok(finish(at0)),
+        Some(fold_tol) => refine_fold(solve_at, at0, f0, fold_tol).map(finish),
+    }
+}
+
+/// The fold of a discrete branch near a point of another discretization's fold (the fold
+/// mode of [`resolve_on_mesh`]): `solve_at(Δσ, guess)` solves the augmented problem about
+/// the point at `Δσ` on the new discretization and returns its solution and the unit
+/// tangent's `λ̇`; `at0`, `f0` are its values at `Δσ = 0`. Regula falsi (Illinois) on
+/// `λ̇(Δσ) = 0` after a bracketing search, until `|λ̇| ≤ fold_tol`.
+pub(crate) fn refine_fold<S: Clone>(
+    mut solve_at: impl FnMut(f64, Option<S>) -> Result<(S, f64), BvpError>,
+    at0: S,
+    f0: f64,
+    fold_tol: f64,
+) -> Result<S, BvpError> {
     if f0.abs() <= fold_tol {
-        return Ok(finish(at0));
+        return Ok(at0);
     }
     // Bracket the fine mesh's fold: it lies a short way along the branch, on the side where
     // λ̇ changes sign (λ̇ is linear in Δσ near a simple fold; the coarse fold's own curvature
@@ -1338,7 +1352,7 @@ pub fn resolve_on_mesh<F: Family>(
         fb = f;
         sb = s;
         if fb.abs() <= fold_tol {
-            return Ok(finish(sb));
+            return Ok(sb);
         }
         guess_ds = b - fb * (b - a) / (fb - fa);
     }
@@ -1360,7 +1374,7 @@ pub fn resolve_on_mesh<F: Family>(
         }
         let (sc, fc) = solve_at(c, Some(slo.clone()))?;
         if fc.abs() <= fold_tol || (hi - lo) <= FOLD_SIGMA_TOL * (1.0 + c.abs()) {
-            return Ok(finish(sc));
+            return Ok(sc);
         }
         if fc * fhi > 0.0 {
             hi = c;

@@ -20,7 +20,10 @@
 //! * [`arclength`](mod@arclength): pseudo-arclength continuation through folds (AUTO's
 //!   integral condition as an augmented two-point problem, solved by the same O(N) Newton and
 //!   mesh refinement), fold location, and the count of unstable directions along a branch
-//!   ([`unstable_directions`]).
+//!   ([`unstable_directions`]);
+//! * [`multiseg_arc`]: the same continuation for multi-segment problems
+//!   ([`multiseg_arc::multi_arclength`]: the augmented problem with `ξ` in every segment and
+//!   `λ` one more global).
 //!
 //! ```
 //! use turgor_bvp::{BvpProblem, Solution, SolverOptions, solve};
@@ -54,6 +57,7 @@ pub mod error;
 pub mod estimate;
 pub mod mirk6;
 pub mod multiseg;
+pub mod multiseg_arc;
 mod newton;
 mod pool;
 pub mod problem;

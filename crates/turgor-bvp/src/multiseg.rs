@@ -119,7 +119,7 @@ pub trait MultiSegmentDerivative {
 
 /// The end values of every segment, for the coupling equations.
 pub struct Ends<'a> {
-    sols: &'a [Solution],
+    pub(crate) sols: &'a [Solution],
 }
 
 impl<'a> Ends<'a> {
