@@ -1,6 +1,6 @@
 //! Pseudo-arclength continuation of a [`MultiFamily`]: the multi-segment [`ArcPath`]
 //! ([`MultiFamilyArc`], [`multi_arclength`]); the stepping, fold location, bounds and
-//! stability count are [`crate::arclength`]'s, written once for any path.
+//! stability count are [`arclength`](mod@crate::arclength)'s, written once for any path.
 //!
 //! # The augmented multi-segment problem
 //!
