@@ -238,16 +238,7 @@ fn follow_branch(
         Vary::Moment => family.base.moment,
         Vary::Pressure => family.base.pressure,
     };
-    let aopts = ArclengthOptions {
-        initial_step: 1e-2,
-        max_step: 0.1,
-        min_step: 1e-8,
-        max_points: budget.0,
-        lambda_bounds: bounds,
-        max_folds: budget.1,
-        solver: solve.solver(),
-        ..ArclengthOptions::default()
-    };
+    let aopts = trace_arclength_options(bounds, budget, solve.solver());
     let mut count = 0;
     let mut stopped = None;
     let traced = arclength(
@@ -267,6 +258,47 @@ fn follow_branch(
             }
         },
     );
+    trace_outcome(
+        traced,
+        stopped,
+        vary.name(),
+        scale,
+        lambda0,
+        "at |φ| → π/2, w → 0 or t → 0 the cell turns inside out (the model's admissible set \
+         ends), else try a tighter --tol",
+    )
+}
+
+/// The arclength options of a trace (of a cell or a chain): `λ` within `bounds`, at most
+/// `budget = (points, folds)`, corrector solves with `solver`.
+pub(crate) fn trace_arclength_options(
+    bounds: (f64, f64),
+    budget: (usize, Option<usize>),
+    solver: turgor_bvp::SolverOptions,
+) -> ArclengthOptions {
+    ArclengthOptions {
+        initial_step: 1e-2,
+        max_step: 0.1,
+        min_step: 1e-8,
+        max_points: budget.0,
+        lambda_bounds: bounds,
+        max_folds: budget.1,
+        solver,
+        ..ArclengthOptions::default()
+    }
+}
+
+/// A finished trace (of a cell or a chain) in the load `name` (`λ = scale × load_hat`, from
+/// `λ₀`): the branch, why it ended (text) and whether as asked. `stopped`: the callback's
+/// error, if it stopped the trace; `stall_hint`: what a stalled branch may mean.
+pub(crate) fn trace_outcome<S: std::fmt::Debug, T: std::fmt::Debug>(
+    traced: Result<Branch<S, T>, ArclengthError<S, T>>,
+    stopped: Option<Error>,
+    name: &'static str,
+    scale: f64,
+    lambda0: f64,
+    stall_hint: &str,
+) -> Result<(Branch<S, T>, String, bool), Error> {
     Ok(match traced {
         Ok(branch) if branch.stop == StopReason::Callback => {
             let why = stopped.map_or_else(|| "stopped".to_string(), |e| e.to_string());
@@ -276,7 +308,7 @@ fn follow_branch(
             let stop = match branch.stop {
                 StopReason::MaxPoints => format!("{} points (the budget)", branch.points.len()),
                 StopReason::LambdaBound { bound, .. } => {
-                    format!("the {} reached {:.6e}", vary.name(), bound / scale)
+                    format!("the {name} reached {:.6e}", bound / scale)
                 }
                 StopReason::MaxFolds => format!("{} fold(s) (the budget)", branch.folds.len()),
                 StopReason::Arclength | StopReason::Callback => "stopped".into(),
@@ -292,10 +324,8 @@ fn follow_branch(
         }) => (
             *branch,
             format!(
-                "the branch could not be followed beyond {} = {:.6e} (arclength {arclength:.4e}): \
-                 {cause}; at |φ| → π/2, w → 0 or t → 0 the cell turns inside out (the model's \
-                 admissible set ends), else try a tighter --tol",
-                vary.name(),
+                "the branch could not be followed beyond {name} = {:.6e} (arclength \
+                 {arclength:.4e}): {cause}; {stall_hint}",
                 lambda / scale
             ),
             false,
@@ -308,15 +338,14 @@ fn follow_branch(
         }) => (
             *branch,
             format!(
-                "a fold after {} = {:.6e} could not be located: {cause}; try a tighter --tol",
-                vary.name(),
+                "a fold after {name} = {:.6e} could not be located: {cause}; try a tighter --tol",
                 lambda / scale
             ),
             false,
         ),
         Err(e) => {
             return Err(Error::Convergence(ConvergenceError {
-                what: vary.name(),
+                what: name,
                 reached: lambda0 / scale,
                 target: lambda0 / scale,
                 attempted: lambda0 / scale,

@@ -8,7 +8,8 @@
 //! lateral walls' unknowns and balances ([`model::ChainModel`], a
 //! [`turgor_bvp::multiseg`] problem). [`solve_chain`] continues from the stress-free flaccid
 //! chain in pressure, then in the end loads and gravity, and reports the outputs of
-//! `docs/model.md` §8.5 with an error estimate ([`ChainEquilibrium`]).
+//! `docs/model.md` §8.5 with an error estimate ([`ChainEquilibrium`]). [`trace_couple`]
+//! follows a chain's branch through folds in its end couple.
 
 pub mod config;
 pub mod model;
@@ -16,9 +17,11 @@ mod outputs;
 mod solve;
 mod start;
 pub mod studies;
+mod trace;
 
 pub use outputs::{CellOutputs, ChainEquilibrium, Reaction, RodProfile, WallOutputs};
 pub use solve::{solve_chain, sweep_chain, ChainSensitivity};
+pub use trace::{trace_couple, ChainFold, ChainTrace, ChainTracePoint};
 
 use crate::closure::Natural;
 use crate::error::{require_finite, require_non_negative, InputError};

@@ -88,7 +88,7 @@ impl MultiFamily for LoadFamily {
 
 /// A chain that is not turned inside out: positive lateral-wall lengths, and every cell of
 /// positive width along its own axis with its walls less than a right angle apart.
-fn admissible(model: &ChainModel, sol: &MultiSolution) -> bool {
+pub(super) fn admissible(model: &ChainModel, sol: &MultiSolution) -> bool {
     let g = &sol.globals;
     let w = |i: usize| WallGeometry::of(i, &g[4 * i..4 * i + 4]);
     (0..=model.cells()).all(|i| w(i).t > 0.0)
@@ -102,7 +102,7 @@ fn admissible(model: &ChainModel, sol: &MultiSolution) -> bool {
 
 /// The solver's options for a chain of `cells` cells: the node budget `max_nodes` is per cell
 /// (the single cell's budget for each of them).
-fn solver_options(opts: &SolveOptions, cells: usize) -> SolverOptions {
+pub(super) fn solver_options(opts: &SolveOptions, cells: usize) -> SolverOptions {
     SolverOptions {
         tol: opts.tol,
         max_nodes: opts.max_nodes.saturating_mul(cells),
@@ -358,6 +358,17 @@ pub fn solve_chain(
     load: &ChainLoad,
     opts: &SolveOptions,
 ) -> Result<ChainEquilibrium, Error> {
+    let (target, sol, lin) = loaded_chain(chain, load, opts)?;
+    evaluate(chain, &target, &sol, &lin, opts)
+}
+
+/// The converged state of the chain under `load` on its adapted meshes, its model and its
+/// linearization: what [`solve_chain`] reports from (and a trace starts from).
+pub(super) fn loaded_chain(
+    chain: &Chain,
+    load: &ChainLoad,
+    opts: &SolveOptions,
+) -> Result<(ChainModel, MultiSolution, MultiLinearization), Error> {
     chain.validate()?;
     load.validate(chain.len())?;
     opts.validate()?;
@@ -394,7 +405,33 @@ pub fn solve_chain(
     if end_loads(&target).iter().any(|v| *v != 0.0) {
         (sol, lin) = apply_loads(&at, &target, &sol, Some(lin), opts)?;
     }
-    evaluate(chain, &target, &sol, &lin, opts)
+    Ok((target, sol, lin))
+}
+
+/// The end couple `λ` (the model's `M/(Ȳ L̄)`) at the other loads of `base`: the family of a
+/// couple trace ([`super::trace`]).
+pub(super) struct CoupleFamily {
+    pub(super) base: ChainModel,
+}
+
+impl MultiFamily for CoupleFamily {
+    type Problem = ChainModel;
+    type Derivative = ChainDerivative;
+    fn problem(&self, lambda: f64) -> ChainModel {
+        let mut loads = self.base.loads.clone();
+        loads.couple = lambda;
+        self.base.with_loads(loads)
+    }
+    fn derivative(&self, lambda: f64) -> ChainDerivative {
+        ChainDerivative {
+            model: self.problem(lambda),
+            datum: ChainDatum::Couple,
+            direction: vec![],
+        }
+    }
+    fn admissible(&self, _lambda: f64, sol: &MultiSolution) -> bool {
+        admissible(&self.base, sol)
+    }
 }
 
 /// Solve a chain at each of the uniform pressures `pressures` (Pa, non-decreasing) with the

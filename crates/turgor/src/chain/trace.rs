@@ -1,0 +1,288 @@
+//! Following a chain's equilibria through folds in its end couple ([`trace_couple`]): the
+//! chain's counterpart of [`crate::folds::trace`] (docs/model.md §9), at fixed pressures (and
+//! any fixed end force and gravity).
+//!
+//! The numerical method is [`turgor_bvp::multiseg_arc`]: the couple `M` becomes one more
+//! global unknown of the chain's multi-segment problem, the branch is parametrized by its
+//! pseudo-arclength (the inner product: the sum over the `2N` surface walls of each wall's
+//! mean, plus the lateral walls' unknowns and the couple), and folds are located by the sign
+//! change of `dM/dσ`.
+//!
+//! **Outputs and their error.** Each point is reported from the same point of the branch on
+//! the bisected meshes ([`turgor_bvp::multiseg_arc::multi_resolve_on_mesh`]: the
+//! augmented problem about the point, well posed at a fold, where a re-solve at the point's
+//! fixed couple may have no solution), at that solution's own couple; at a located fold, the
+//! bisected meshes' fold is located. The error estimate is the distance of the outputs
+//! between the two meshes ([`ChainEquilibrium::error_estimate`]'s measure) and the couple's
+//! change, over 5 (4th order: Richardson's `|Δ|/15`, × 3). Unlike [`super::solve_chain`],
+//! the meshes are bisected once (not until `error_tol` is met).
+//!
+//! **Stability.** Under load control the chain is a gradient system,
+//! `Π = U − Σ_j p_j A_j − M β` with `β = φ₀ − φ_N` the chain's rotation conjugate to the
+//! couple (the chain's reciprocity `∂A/∂M = ∂β/∂p`). The number of unstable directions
+//! starts at 0 (the start is reached from the stress-free flaccid chain by natural-parameter
+//! continuation, which never passes a fold) and changes by one at each simple fold
+//! ([`turgor_bvp::arclength::unstable_directions`]); branch points (symmetry-breaking
+//! bifurcations) are not detected: the count assumes there are none on the path.
+
+use std::ops::ControlFlow;
+
+use super::outputs::measures;
+use super::solve::{admissible, loaded_chain, solver_options, CoupleFamily};
+use super::{Chain, ChainEquilibrium, ChainLoad};
+use crate::error::{ConvergenceError, Error, InputError};
+use crate::folds::{trace_arclength_options, trace_outcome, FoldKind, TraceOptions, Vary};
+use turgor_bvp::arclength::unstable_directions;
+use turgor_bvp::multiseg::MultiFamily;
+use turgor_bvp::multiseg_arc::{
+    multi_arclength, multi_resolve_on_mesh, multi_stages, MultiBranch, MultiBranchPoint,
+};
+use turgor_bvp::{BvpError, SolverOptions};
+
+/// The name of the traced load in messages.
+const COUPLE: &str = "end couple μ̂ = M/(Ȳ L_L)";
+
+/// One state of a chain's traced branch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChainTracePoint {
+    /// The end couple `μ̂ = M/(Ȳ L_L)` (that of [`Self::equilibrium`], the state on the
+    /// bisected meshes: within the error estimate of the trace's own value).
+    pub couple_hat: f64,
+    /// Pseudo-arclength from the start (module documentation).
+    pub arclength: f64,
+    /// `Some` at a located fold (a maximum or a minimum of the couple along the branch).
+    pub fold: Option<FoldKind>,
+    /// The number of unstable directions under load control; `None` when the count could not
+    /// be followed ([`ChainTrace::stability_note`]).
+    pub unstable_directions: Option<usize>,
+    /// The state's outputs, with their error estimate.
+    pub equilibrium: ChainEquilibrium,
+}
+
+/// A located fold of a chain's trace.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChainFold {
+    /// The couple `μ̂` at the fold.
+    pub couple_hat: f64,
+    /// Its index in [`ChainTrace::points`].
+    pub point: usize,
+    /// A maximum or a minimum of the couple along the branch.
+    pub kind: FoldKind,
+    /// The validity warnings of the fold's state.
+    pub warnings: Vec<String>,
+}
+
+/// A chain's traced branch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChainTrace {
+    /// The states in order of arclength, folds included.
+    pub points: Vec<ChainTracePoint>,
+    /// The located folds.
+    pub folds: Vec<ChainFold>,
+    /// Why the trace ended.
+    pub stop: String,
+    /// Whether the trace ended as asked (a bound, the point or fold budget) rather than where
+    /// the branch could not be followed.
+    pub complete: bool,
+    /// Why the stability column is empty, if it is.
+    pub stability_note: Option<String>,
+}
+
+/// Follow the equilibrium branch of `chain` from its state under `load` (reached as
+/// [`super::solve_chain`] does) in the end couple, through folds, at the load's pressures,
+/// end force and gravity, until the couple `μ̂ = M/(Ȳ L_L)` leaves `opts.range` or a budget
+/// is reached. `opts.vary` must be [`Vary::Moment`]. `on_point(count, couple_hat)` is called
+/// for each point found and may stop the trace by returning an error (Ctrl-C).
+///
+/// When the branch cannot be followed further, the points found are returned with
+/// [`ChainTrace::complete`] false and [`ChainTrace::stop`] saying where and why.
+pub fn trace_couple(
+    chain: &Chain,
+    load: &ChainLoad,
+    opts: &TraceOptions,
+    mut on_point: impl FnMut(usize, f64) -> Result<(), Error>,
+) -> Result<ChainTrace, Error> {
+    opts.validate()?;
+    if opts.vary != Vary::Moment {
+        return Err(InputError::Config(
+            "a chain's trace varies its end couple (vary = moment); tracing its pressure is \
+             not supported"
+                .into(),
+        )
+        .into());
+    }
+    let (model, start, _) = loaded_chain(chain, load, &opts.solve)?;
+    // λ is the model's M/(Ȳ L̄) = 𝒜 μ̂.
+    let scale = chain.lateral_length() / chain.mean_length();
+    let family = CoupleFamily { base: model };
+    let lambda0 = family.base.loads.couple;
+    let (lo, hi) = opts.range;
+    let sopts = solver_options(&opts.solve, chain.len());
+    let aopts = trace_arclength_options(
+        (lo * scale, hi * scale),
+        (opts.max_points, opts.max_folds),
+        sopts,
+    );
+    let mut count = 0;
+    let mut stopped = None;
+    let traced =
+        multi_arclength(
+            &family,
+            start,
+            lambda0,
+            opts.direction,
+            &aopts,
+            |pt| match on_point(count, pt.lambda / scale) {
+                Ok(()) => {
+                    count += 1;
+                    ControlFlow::Continue(())
+                }
+                Err(e) => {
+                    stopped = Some(e);
+                    ControlFlow::Break(())
+                }
+            },
+        );
+    let (branch, stop, complete) = trace_outcome(
+        traced,
+        stopped,
+        COUPLE,
+        scale,
+        lambda0,
+        "a cell of the chain turns inside out there or its lateral walls reach a right angle \
+         (the model's admissible set ends), else try a tighter --tol",
+    )?;
+    let assembly = Assembly {
+        chain,
+        family: &family,
+        scale,
+        fold_tol: aopts.fold_tol,
+        lambda_weight: aopts.lambda_weight,
+        solver: sopts,
+    };
+    assembly.run(&branch, stop, complete)
+}
+
+/// What the outputs of a traced branch are made with.
+struct Assembly<'a> {
+    chain: &'a Chain,
+    family: &'a CoupleFamily,
+    scale: f64,
+    fold_tol: f64,
+    lambda_weight: f64,
+    solver: SolverOptions,
+}
+
+impl Assembly<'_> {
+    /// The outputs of one branch point with their error estimate (module documentation).
+    fn equilibrium(&self, pt: &MultiBranchPoint) -> Result<ChainEquilibrium, Error> {
+        let fail = |cause: BvpError| {
+            Error::Convergence(ConvergenceError {
+                what: COUPLE,
+                reached: pt.lambda / self.scale,
+                target: pt.lambda / self.scale,
+                attempted: pt.lambda / self.scale,
+                step: 0.0,
+                residual: f64::NAN,
+                cause: cause.to_string(),
+                suggestion: "the re-solve on the bisected meshes for the error estimate \
+                             failed: tighten --tol"
+                    .into(),
+                fold: None,
+            })
+        };
+        let model = self.family.problem(pt.lambda);
+        let coarse = measures(&model, &pt.solution, &multi_stages(&model, &pt.solution));
+        let meshes = (pt.solution.segments.iter())
+            .map(|s| s.bisected_mesh())
+            .collect();
+        let (lambda, fine_sol, stages) = multi_resolve_on_mesh(
+            self.family,
+            pt,
+            self.lambda_weight,
+            meshes,
+            pt.is_fold.then_some(self.fold_tol),
+            &self.solver,
+        )
+        .map_err(fail)?;
+        let fine_model = self.family.problem(lambda);
+        let fine = measures(&fine_model, &fine_sol, &stages);
+        let all_finite = (fine.cells.iter().chain(&fine.walls).flatten())
+            .chain(&fine.reaction)
+            .all(|v| v.is_finite());
+        if !all_finite || !admissible(&fine_model, &fine_sol) {
+            return Err(fail(BvpError::NonFinite));
+        }
+        // 4th order: |Δ|/15 is Richardson's estimate of the bisected meshes' error; × 3.
+        let change = (lambda - pt.lambda).abs() / self.scale;
+        let estimate = coarse.distance(&fine).max(change) / 5.0;
+        Ok(ChainEquilibrium::new(
+            &fine,
+            self.chain.mean_length(),
+            self.chain.lateral_length(),
+            estimate,
+            fine_model,
+            fine_sol,
+        ))
+    }
+
+    /// The outputs, folds and stability counts of a traced `branch`.
+    fn run(&self, branch: &MultiBranch, stop: String, complete: bool) -> Result<ChainTrace, Error> {
+        let (mut stop, mut complete) = (stop, complete);
+        let mut points = Vec::with_capacity(branch.points.len());
+        for pt in &branch.points {
+            let equilibrium = match self.equilibrium(pt) {
+                Ok(eq) => eq,
+                // The first state without outputs ends the trace.
+                Err(e) if !points.is_empty() => {
+                    stop = format!(
+                        "the state at {COUPLE} = {:.6e} has no reliable outputs ({e})",
+                        pt.lambda / self.scale
+                    );
+                    complete = false;
+                    break;
+                }
+                Err(e) => return Err(e),
+            };
+            points.push(ChainTracePoint {
+                couple_hat: equilibrium.model.loads.couple / self.scale,
+                arclength: pt.arclength,
+                fold: None,
+                unstable_directions: None,
+                equilibrium,
+            });
+        }
+        let mut folds = Vec::with_capacity(branch.folds.len());
+        let evaluated = points.len();
+        for f in branch.folds.iter().filter(|f| f.point_index < evaluated) {
+            let p = &mut points[f.point_index];
+            p.fold = Some(f.kind);
+            folds.push(ChainFold {
+                couple_hat: p.couple_hat,
+                point: f.point_index,
+                kind: f.kind,
+                warnings: p.equilibrium.warnings.clone(),
+            });
+        }
+        // The conjugate of the couple: β = φ₀ − φ_N = −φ_N (wall 0 clamped level), of the
+        // branch's own points.
+        let n = self.chain.len();
+        let beta = |p: &MultiBranchPoint| -p.solution.globals[4 * n + 2];
+        let stability_note = match unstable_directions(branch, beta, 0) {
+            Ok(counts) => {
+                for (p, c) in points.iter_mut().zip(counts) {
+                    p.unstable_directions = Some(c);
+                }
+                None
+            }
+            Err(e) => Some(format!("the stability count could not be followed: {e}")),
+        };
+        Ok(ChainTrace {
+            points,
+            folds,
+            stop,
+            complete,
+            stability_note,
+        })
+    }
+}
