@@ -6,7 +6,7 @@ use crate::{progress_bar, CliError, SolveFormat, SolverArgs, SweepFormat};
 use clap::Args;
 use serde_json::{json, Value};
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use turgor::chain::config::{load_chain_config, ChainConfig, Repeat};
 use turgor::chain::{
     solve_chain, sweep_chain, Chain, ChainEquilibrium, ChainLoad, Gravity, SharedWalls,
@@ -132,52 +132,52 @@ fn cells_arg(cells: Option<usize>) -> Result<usize, InputError> {
     Ok(n)
 }
 
-fn job(args: &ChainArgs) -> Result<Job, InputError> {
-    let shared = parse_shared(args.shared_walls.as_deref())?;
-    let natural = parse_natural(args.natural.as_deref())?;
-    let n = cells_arg(args.cells)?;
-    if let Some(path) = &args.config {
+/// The chain flags shared by `turgor chain` and `turgor trace --cells`.
+pub(crate) struct ChainFlags<'a> {
+    pub cells: Option<usize>,
+    pub aspect: Option<f64>,
+    pub bending: Option<f64>,
+    pub theta: Option<&'a str>,
+    pub pressure: Option<f64>,
+    pub moment: Option<f64>,
+    pub gravity: Option<f64>,
+    pub shared_walls: Option<&'a str>,
+    pub natural: Option<&'a str>,
+    pub config: Option<&'a Path>,
+}
+
+/// The chain, its loads and what its outputs are reported in, from the chain flags (a
+/// config's chain, or `N` symmetric cells from the dimensionless flags); the config's
+/// `[sweep]` table, if any.
+pub(crate) fn chain_inputs(
+    f: &ChainFlags,
+) -> Result<(Chain, ChainLoad, Units, Option<SweepRange>), InputError> {
+    let shared = parse_shared(f.shared_walls)?;
+    let natural = parse_natural(f.natural)?;
+    let n = cells_arg(f.cells)?;
+    if let Some(path) = f.config {
         let repeat = Repeat {
             cells: n,
             shared,
             natural,
         };
         let ChainConfig { chain, load, sweep } = load_chain_config(path, repeat)?;
-        let sweep = if args.sweep {
-            Some(
-                sweep
-                    .ok_or_else(|| {
-                        InputError::Config(format!(
-                            "{}: `turgor chain --sweep` needs a [sweep] table (p_min, p_max, points)",
-                            path.display()
-                        ))
-                    })?
-                    .pressures(),
-            )
-        } else {
-            None
-        };
         let units = Units::Physical {
             lref: chain.mean_length(),
             yref: chain.mean_stretching_modulus(),
         };
-        return Ok(Job {
-            chain,
-            load,
-            sweep,
-            units,
-        });
+        return Ok((chain, load, units, sweep));
     }
-    let aspect = args.aspect.unwrap_or(0.5);
-    let bending = args.bending.unwrap_or(1e-4);
-    let theta = parse_angle("--theta", args.theta.as_deref().unwrap_or("pi/4"))?;
+    let aspect = f.aspect.unwrap_or(0.5);
+    let bending = f.bending.unwrap_or(1e-4);
+    let theta = parse_angle("--theta", f.theta.unwrap_or("pi/4"))?;
     let cell = crate::symmetric_cell(aspect, bending, theta)?;
     let chain = Chain::uniform(&cell, n, shared, natural)?;
-    let pressure = args.pressure.unwrap_or(0.1);
+    let pressure = f.pressure.unwrap_or(0.1);
     turgor::error::require_non_negative("--pressure", pressure)?;
-    let moment = args.moment.unwrap_or(0.0);
+    let moment = f.moment.unwrap_or(0.0);
     turgor::error::require_finite("--moment", moment)?;
-    let gravity = args.gravity.unwrap_or(0.0);
+    let gravity = f.gravity.unwrap_or(0.0);
     turgor::error::require_non_negative("--gravity", gravity)?;
     // Units L = Y = 1: p = 𝒫, M = μ̂ 𝒜, ρ_c g = 𝒢.
     let load = ChainLoad {
@@ -190,6 +190,44 @@ fn job(args: &ChainArgs) -> Result<Job, InputError> {
             wall_density: 0.0,
         },
     };
+    Ok((chain, load, Units::Dimensionless, None))
+}
+
+fn job(args: &ChainArgs) -> Result<Job, InputError> {
+    let (chain, load, units, config_sweep) = chain_inputs(&ChainFlags {
+        cells: args.cells,
+        aspect: args.aspect,
+        bending: args.bending,
+        theta: args.theta.as_deref(),
+        pressure: args.pressure,
+        moment: args.moment,
+        gravity: args.gravity,
+        shared_walls: args.shared_walls.as_deref(),
+        natural: args.natural.as_deref(),
+        config: args.config.as_deref(),
+    })?;
+    if let Some(path) = &args.config {
+        let sweep = if args.sweep {
+            Some(
+                config_sweep
+                    .ok_or_else(|| {
+                        InputError::Config(format!(
+                            "{}: `turgor chain --sweep` needs a [sweep] table (p_min, p_max, points)",
+                            path.display()
+                        ))
+                    })?
+                    .pressures(),
+            )
+        } else {
+            None
+        };
+        return Ok(Job {
+            chain,
+            load,
+            sweep,
+            units,
+        });
+    }
     let sweeping =
         args.pressure_min.is_some() || args.pressure_max.is_some() || args.points.is_some();
     let sweep = if sweeping {
@@ -210,7 +248,7 @@ fn job(args: &ChainArgs) -> Result<Job, InputError> {
         chain,
         load,
         sweep,
-        units: Units::Dimensionless,
+        units,
     })
 }
 
@@ -345,9 +383,14 @@ enum Row {
 
 /// The CSV columns of a sweep of `n` cells.
 fn csv_header(n: usize) -> Vec<String> {
+    let mut h: Vec<String> = vec!["pressure".into(), "status".into()];
+    h.extend(state_header(n));
+    h
+}
+
+/// The CSV columns of one chain state of `n` cells (after a sweep's or a trace's own).
+pub(crate) fn state_header(n: usize) -> Vec<String> {
     let mut h: Vec<String> = [
-        "pressure",
-        "status",
         "rotation",
         "tip_x_hat",
         "tip_z_hat",
@@ -374,28 +417,7 @@ fn csv_row(row: &Row, n: usize) -> Vec<String> {
     match row {
         Row::Done(p, eq) => {
             let mut r = vec![format!("{p:e}"), "ok".to_string()];
-            r.extend(
-                [
-                    eq.rotation,
-                    eq.tip_x_hat,
-                    eq.tip_z_hat,
-                    eq.area_hat,
-                    eq.mean_kappa_hat,
-                    eq.reaction.force_x_hat,
-                    eq.reaction.force_z_hat,
-                    eq.reaction.couple_hat,
-                    eq.error_estimate,
-                    eq.nodes as f64,
-                ]
-                .iter()
-                .map(|v| format!("{v:e}")),
-            );
-            for k in 0..4 {
-                for c in &eq.cells {
-                    let v = [c.w_hat, c.area_hat, c.kappa_hat, c.strain_max][k];
-                    r.push(format!("{v:e}"));
-                }
-            }
+            r.extend(state_columns(eq));
             r
         }
         Row::Failed(p, m) => {
@@ -404,6 +426,32 @@ fn csv_row(row: &Row, n: usize) -> Vec<String> {
             r
         }
     }
+}
+
+/// The values of [`state_header`]'s columns.
+pub(crate) fn state_columns(eq: &ChainEquilibrium) -> Vec<String> {
+    let mut r: Vec<String> = [
+        eq.rotation,
+        eq.tip_x_hat,
+        eq.tip_z_hat,
+        eq.area_hat,
+        eq.mean_kappa_hat,
+        eq.reaction.force_x_hat,
+        eq.reaction.force_z_hat,
+        eq.reaction.couple_hat,
+        eq.error_estimate,
+        eq.nodes as f64,
+    ]
+    .iter()
+    .map(|v| format!("{v:e}"))
+    .collect();
+    for k in 0..4 {
+        for c in &eq.cells {
+            let v = [c.w_hat, c.area_hat, c.kappa_hat, c.strain_max][k];
+            r.push(format!("{v:e}"));
+        }
+    }
+    r
 }
 
 fn write_sweep(

@@ -1,6 +1,8 @@
 //! `turgor trace`: follow a cell's equilibrium branch through folds in the moment or the
-//! pressure (pseudo-arclength continuation, [`turgor::folds`]).
+//! pressure (pseudo-arclength continuation, [`turgor::folds`]), or, with `--cells N`, a
+//! chain's in its end couple ([`turgor::chain::trace_couple`]).
 
+use crate::chain::{chain_inputs, json_state, state_columns, state_header, ChainFlags, Units};
 use crate::files::{stdout, OutputFile};
 use crate::{
     output, progress_bar, state_inputs, CellArgs, CliError, ModelArgs, SolverArgs, SweepFormat,
@@ -9,6 +11,7 @@ use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
+use turgor::chain::{trace_couple, ChainTrace};
 use turgor::folds::{trace, TraceOptions, Vary, MAX_TRACE_POINTS};
 use turgor::InputError;
 
@@ -66,27 +69,34 @@ pub struct TraceArgs {
     /// No progress bar
     #[arg(long)]
     quiet: bool,
+    /// Trace a chain of N cells in [1, 10000] (docs/model.md §8) in its end couple μ̂ =
+    /// M/(Y L_L) (--vary moment) at fixed pressures, as `turgor chain` builds it (--aspect,
+    /// --bending, --theta, --pressure, --moment (the start's couple), --gravity,
+    /// --shared-walls, --natural; --config: a chain or a cell repeated N times); chains use
+    /// the consistent closure
+    #[arg(long)]
+    cells: Option<usize>,
+    /// With --cells: shared walls double (two periodic half-walls back to back) or single
+    /// [default: double]
+    #[arg(long, value_name = "double|single", requires = "cells")]
+    shared_walls: Option<String>,
+    /// With --cells: dimensionless gravity 𝒢 = ρ_c g L²/Y ≥ 0 on the cells' contents
+    /// [default: 0]
+    #[arg(
+        long,
+        requires = "cells",
+        conflicts_with = "config",
+        allow_hyphen_values = true
+    )]
+    gravity: Option<f64>,
     #[command(flatten)]
     model: ModelArgs,
     #[command(flatten)]
     solver: SolverArgs,
 }
 
-pub fn run_trace(args: TraceArgs) -> Result<(), CliError> {
-    let mut opts = args.solver.options()?;
-    let out = args
-        .out
-        .as_deref()
-        .map(|p| OutputFile::new("--out", p))
-        .transpose()?;
-    let (cell, load, mode) = state_inputs(
-        &args.cell,
-        args.theta.as_deref(),
-        args.pressure,
-        args.moment,
-        &args.model,
-        &mut opts,
-    )?;
+/// The varied load and its range `[--from, --to]`, checked (with the budgets).
+fn range(args: &TraceArgs) -> Result<(Vary, f64, f64), CliError> {
     let vary = match args.vary {
         VaryArg::Moment => Vary::Moment,
         VaryArg::Pressure => Vary::Pressure,
@@ -117,10 +127,11 @@ pub fn run_trace(args: TraceArgs) -> Result<(), CliError> {
     if args.max_folds == Some(0) {
         return Err(InputError::range("--max-folds", 0.0, "≥ 1").into());
     }
-    let start = match vary {
-        Vary::Moment => load.moment / (cell.mean_stretching_modulus() * cell.lateral.length),
-        Vary::Pressure => cell.pressure_hat(load.pressure),
-    };
+    Ok((vary, from, to))
+}
+
+/// The start's load must lie in the range.
+fn check_start(vary: Vary, start: f64, from: f64, to: f64) -> Result<(), CliError> {
     if !(from..=to).contains(&start) {
         return Err(InputError::Config(format!(
             "the start's {} = {start} lies outside [--from, --to] = [{from}, {to}]",
@@ -128,6 +139,71 @@ pub fn run_trace(args: TraceArgs) -> Result<(), CliError> {
         ))
         .into());
     }
+    Ok(())
+}
+
+/// Set when Ctrl-C is pressed.
+fn interrupt_flag() -> Arc<AtomicBool> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    // Fails only if a handler is already installed (then that one is used).
+    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+    stop
+}
+
+fn fold_name(kind: turgor::folds::FoldKind) -> &'static str {
+    match kind {
+        turgor::folds::FoldKind::Maximum => "maximum",
+        turgor::folds::FoldKind::Minimum => "minimum",
+    }
+}
+
+/// Write the output and say how the trace ended.
+fn finish(
+    out: Option<&OutputFile>,
+    stop: &AtomicBool,
+    (points, complete, why): (usize, bool, &str),
+    write: impl Fn(&mut dyn std::io::Write) -> std::io::Result<()>,
+) -> Result<(), CliError> {
+    if stop.load(Ordering::SeqCst) {
+        note!("interrupted (Ctrl-C): the {points} states traced are written");
+    } else if !complete {
+        note!("warning: {why}");
+    }
+    match out {
+        Some(file) => file.write(write)?,
+        None => stdout::write(write)?,
+    }
+    if stop.load(Ordering::SeqCst) {
+        return Err(CliError::Interrupted("interrupted (Ctrl-C)".into()));
+    }
+    Ok(())
+}
+
+pub fn run_trace(args: TraceArgs) -> Result<(), CliError> {
+    if args.cells.is_some() {
+        return run_chain_trace(args);
+    }
+    let mut opts = args.solver.options()?;
+    let out = args
+        .out
+        .as_deref()
+        .map(|p| OutputFile::new("--out", p))
+        .transpose()?;
+    let (cell, load, mode) = state_inputs(
+        &args.cell,
+        args.theta.as_deref(),
+        args.pressure,
+        args.moment,
+        &args.model,
+        &mut opts,
+    )?;
+    let (vary, from, to) = range(&args)?;
+    let start = match vary {
+        Vary::Moment => load.moment / (cell.mean_stretching_modulus() * cell.lateral.length),
+        Vary::Pressure => cell.pressure_hat(load.pressure),
+    };
+    check_start(vary, start, from, to)?;
     let topts = TraceOptions {
         vary,
         direction: match args.direction {
@@ -140,12 +216,7 @@ pub fn run_trace(args: TraceArgs) -> Result<(), CliError> {
         solve: opts,
     };
     let pb = progress_bar(args.max_points as u64, args.quiet);
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        // Fails only if a handler is already installed (then that one is used).
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
-    }
+    let stop = interrupt_flag();
     let t = trace(&cell, &load, &topts, |_, load_hat| {
         if stop.load(Ordering::SeqCst) {
             return Err(turgor::Error::Stopped("interrupted (Ctrl-C)".into()));
@@ -163,24 +234,13 @@ pub fn run_trace(args: TraceArgs) -> Result<(), CliError> {
         };
         note!(
             "fold ({}) at {} = {:.10e}{what}",
-            match f.kind {
-                turgor::folds::FoldKind::Maximum => "maximum",
-                turgor::folds::FoldKind::Minimum => "minimum",
-            },
+            fold_name(f.kind),
             vary.name(),
             f.load_hat
         );
     }
     if let Some(n) = &t.stability_note {
         note!("note: {n}");
-    }
-    if stop.load(Ordering::SeqCst) {
-        note!(
-            "interrupted (Ctrl-C): the {} states traced are written",
-            t.points.len()
-        );
-    } else if !t.complete {
-        note!("warning: {}", t.stop);
     }
     let write = |w: &mut dyn std::io::Write| match args.format {
         SweepFormat::Csv => output::write_trace_csv(w, &t, mode),
@@ -189,12 +249,183 @@ pub fn run_trace(args: TraceArgs) -> Result<(), CliError> {
             writeln!(w)
         }
     };
-    match &out {
-        Some(file) => file.write(write)?,
-        None => stdout::write(write)?,
+    finish(
+        out.as_ref(),
+        &stop,
+        (t.points.len(), t.complete, &t.stop),
+        write,
+    )
+}
+
+/// `turgor trace --cells N`: a chain's branch in its end couple.
+fn run_chain_trace(args: TraceArgs) -> Result<(), CliError> {
+    let mut opts = args.solver.options()?;
+    if opts.order == turgor::solve::Order::Sixth {
+        return Err(InputError::Config(
+            "--order 6: chains are solved at 4th order (Lobatto IIIA) only; use --order 4 or auto"
+                .into(),
+        )
+        .into());
     }
-    if stop.load(Ordering::SeqCst) {
-        return Err(CliError::Interrupted("interrupted (Ctrl-C)".into()));
+    if args.vary != VaryArg::Moment {
+        return Err(InputError::Config(
+            "--cells: a chain is traced in its end couple only (--vary moment)".into(),
+        )
+        .into());
     }
-    Ok(())
+    if let Some(c) = args.model.closure.as_deref() {
+        if !c.trim().eq_ignore_ascii_case("consistent") {
+            return Err(InputError::Config(format!(
+                "--closure {c}: chains use the consistent closure (every wall in force and \
+                 moment equilibrium)"
+            ))
+            .into());
+        }
+    }
+    let out = args
+        .out
+        .as_deref()
+        .map(|p| OutputFile::new("--out", p))
+        .transpose()?;
+    let (chain, load, units, _) = chain_inputs(&ChainFlags {
+        cells: args.cells,
+        aspect: args.cell.aspect,
+        bending: args.cell.bending,
+        theta: args.theta.as_deref(),
+        pressure: args.pressure,
+        moment: args.moment,
+        gravity: args.gravity,
+        shared_walls: args.shared_walls.as_deref(),
+        natural: args.model.natural.as_deref(),
+        config: args.cell.config.as_deref(),
+    })?;
+    opts.variant = turgor::Variant::consistent(chain.cells[0].natural);
+    let (vary, from, to) = range(&args)?;
+    let start = load.couple / (chain.mean_stretching_modulus() * chain.lateral_length());
+    check_start(vary, start, from, to)?;
+    let topts = TraceOptions {
+        vary,
+        direction: match args.direction {
+            DirectionArg::Up => 1.0,
+            DirectionArg::Down => -1.0,
+        },
+        range: (from, to),
+        max_points: args.max_points,
+        max_folds: args.max_folds,
+        solve: opts,
+    };
+    let pb = progress_bar(args.max_points as u64, args.quiet);
+    let stop = interrupt_flag();
+    let t = trace_couple(&chain, &load, &topts, |_, couple_hat| {
+        if stop.load(Ordering::SeqCst) {
+            return Err(turgor::Error::Stopped("interrupted (Ctrl-C)".into()));
+        }
+        pb.inc(1);
+        pb.set_message(format!("{couple_hat:.4e}"));
+        Ok(())
+    })?;
+    pb.finish_and_clear();
+    for f in &t.folds {
+        note!(
+            "fold ({}) at the end couple μ̂ = {:.10e}",
+            fold_name(f.kind),
+            f.couple_hat
+        );
+    }
+    if let Some(n) = &t.stability_note {
+        note!("note: {n}");
+    }
+    let n = chain.len();
+    let write = |w: &mut dyn std::io::Write| match args.format {
+        SweepFormat::Csv => write_chain_trace_csv(w, &t, n),
+        SweepFormat::Json => {
+            serde_json::to_writer_pretty(&mut *w, &chain_trace_json(&t, n, units))?;
+            writeln!(w)
+        }
+    };
+    finish(
+        out.as_ref(),
+        &stop,
+        (t.points.len(), t.complete, &t.stop),
+        write,
+    )
+}
+
+/// `max`, `min` or empty.
+fn fold_text(fold: Option<turgor::folds::FoldKind>) -> &'static str {
+    match fold {
+        Some(turgor::folds::FoldKind::Maximum) => "max",
+        Some(turgor::folds::FoldKind::Minimum) => "min",
+        None => "",
+    }
+}
+
+/// CSV of a chain's trace: `moment_hat` (the end couple μ̂ = M/(Y L_L)), the columns of a
+/// `turgor chain` sweep's states, `arclength`, `fold`, `unstable_directions`, `warnings`.
+fn write_chain_trace_csv(
+    w: &mut dyn std::io::Write,
+    t: &ChainTrace,
+    n: usize,
+) -> std::io::Result<()> {
+    let mut wr = csv::Writer::from_writer(w);
+    let mut header = vec!["moment_hat".to_string()];
+    header.extend(state_header(n));
+    header.extend(["arclength", "fold", "unstable_directions", "warnings"].map(String::from));
+    wr.write_record(&header).map_err(output::csv_io)?;
+    for p in &t.points {
+        let mut rec = vec![format!("{:e}", p.couple_hat)];
+        rec.extend(state_columns(&p.equilibrium));
+        rec.push(format!("{:e}", p.arclength));
+        rec.push(fold_text(p.fold).into());
+        rec.push(
+            p.unstable_directions
+                .map_or(String::new(), |c| c.to_string()),
+        );
+        rec.push(p.equilibrium.warnings.join("; "));
+        wr.write_record(rec).map_err(output::csv_io)?;
+    }
+    wr.flush()
+}
+
+/// JSON of a chain's trace: `vary` ("moment"), `cells`, `points` (each the `turgor chain`
+/// state's keys with `moment_hat`, `arclength`, `fold`, `unstable_directions`), `folds`
+/// (`moment_hat`, `point`, `kind`, `warnings`), `stop`, `complete`, `stability_note`.
+fn chain_trace_json(t: &ChainTrace, n: usize, units: Units) -> serde_json::Value {
+    let points: Vec<serde_json::Value> = t
+        .points
+        .iter()
+        .map(|p| {
+            let mut v = json_state(&p.equilibrium, units);
+            v["moment_hat"] = p.couple_hat.into();
+            v["arclength"] = p.arclength.into();
+            v["fold"] = p
+                .fold
+                .map_or(serde_json::Value::Null, |k| fold_text(Some(k)).into());
+            v["unstable_directions"] = p
+                .unstable_directions
+                .map_or(serde_json::Value::Null, Into::into);
+            v
+        })
+        .collect();
+    let folds: Vec<serde_json::Value> = t
+        .folds
+        .iter()
+        .map(|f| {
+            serde_json::json!({
+                "moment_hat": f.couple_hat,
+                "point": f.point,
+                "kind": fold_text(Some(f.kind)),
+                "warnings": f.warnings,
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "vary": "moment",
+        "cells": n,
+        "points": points,
+        "folds": folds,
+        "stop": t.stop,
+        "complete": t.complete,
+        "stability_note": t.stability_note,
+    })
 }
