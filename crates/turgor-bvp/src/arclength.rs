@@ -74,7 +74,9 @@
 //! [`ArclengthOptions::fold_tol`]. Since `λ − λ_f ≈ ½ λ̈ (σ − σ_f)²`, `λ` at the located
 //! point is within `λ̇² / (2|λ̈|)` of the discrete problem's fold: to round-off. The fold
 //! point is inserted into [`Branch::points`] (flagged [`BranchPoint::is_fold`]) before the
-//! point past it. Two folds within one step would go unnoticed (`λ̇` would change sign
+//! point past it. If a re-solve of the location fails, the step across the fold is retried
+//! 4× shorter (a tighter bracket); at [`ArclengthOptions::min_step`] the trace stops with
+//! [`ArclengthError::FoldLocation`]. Two folds within one step would go unnoticed (`λ̇` would change sign
 //! twice): [`ArclengthOptions::max_step`] bounds the step. The Newton matrix of the family's
 //! own problem at fixed `λ` is singular at a fold, so [`Linearization::new`] at a fold point
 //! is (nearly) singular; the point is otherwise an ordinary converged solution.
@@ -633,6 +635,12 @@ pub fn trace<Pa: ArcPath>(
             let located = locate_fold(path, &cur, ds, new.dlambda, opts.fold_tol, &sopts);
             let (fold, dsf, iterations) = match located {
                 Ok(v) => v,
+                // A re-solve inside a long step across the fold failed: cross it again with
+                // a shorter step (a tighter bracket, closer predictors).
+                Err(_) if ds > opts.min_step => {
+                    step = (ds * 0.25).max(opts.min_step);
+                    continue;
+                }
                 Err(cause) => {
                     return Err(ArclengthError::FoldLocation {
                         lambda: cur.lambda,

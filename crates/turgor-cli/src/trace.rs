@@ -360,7 +360,7 @@ fn fold_text(fold: Option<turgor::folds::FoldKind>) -> &'static str {
     }
 }
 
-/// CSV of a chain's trace: `moment_hat` (the end couple μ̂ = M/(Y L_L)), the columns of a
+/// CSV of a chain's trace: `moment` (the end couple μ̂ = M/(Y L_L), as the cell's trace), the columns of a
 /// `turgor chain` sweep's states, `arclength`, `fold`, `unstable_directions`, `warnings`.
 fn write_chain_trace_csv(
     w: &mut dyn std::io::Write,
@@ -368,7 +368,7 @@ fn write_chain_trace_csv(
     n: usize,
 ) -> std::io::Result<()> {
     let mut wr = csv::Writer::from_writer(w);
-    let mut header = vec!["moment_hat".to_string()];
+    let mut header = vec!["moment".to_string()];
     header.extend(state_header(n));
     header.extend(["arclength", "fold", "unstable_directions", "warnings"].map(String::from));
     wr.write_record(&header).map_err(output::csv_io)?;
@@ -388,15 +388,15 @@ fn write_chain_trace_csv(
 }
 
 /// JSON of a chain's trace: `vary` ("moment"), `cells`, `points` (each the `turgor chain`
-/// state's keys with `moment_hat`, `arclength`, `fold`, `unstable_directions`), `folds`
-/// (`moment_hat`, `point`, `kind`, `warnings`), `stop`, `complete`, `stability_note`.
+/// state's keys with `moment` (μ̂), `arclength`, `fold`, `unstable_directions`), `folds`
+/// (`load_hat`: μ̂ at the fold, `point`, `kind`, `warnings`), `stop`, `complete`, `stability_note`.
 fn chain_trace_json(t: &ChainTrace, n: usize, units: Units) -> serde_json::Value {
     let points: Vec<serde_json::Value> = t
         .points
         .iter()
         .map(|p| {
             let mut v = json_state(&p.equilibrium, units);
-            v["moment_hat"] = p.couple_hat.into();
+            v["moment"] = p.couple_hat.into();
             v["arclength"] = p.arclength.into();
             v["fold"] = p
                 .fold
@@ -412,7 +412,7 @@ fn chain_trace_json(t: &ChainTrace, n: usize, units: Units) -> serde_json::Value
         .iter()
         .map(|f| {
             serde_json::json!({
-                "moment_hat": f.couple_hat,
+                "load_hat": f.couple_hat,
                 "point": f.point,
                 "kind": fold_text(Some(f.kind)),
                 "warnings": f.warnings,

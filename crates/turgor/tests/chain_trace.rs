@@ -96,3 +96,19 @@ fn chains_fold_and_lose_stability_there() {
         assert!(tr.points[f + 1].equilibrium.rotation > tr.points[f].equilibrium.rotation);
     }
 }
+
+/// Four cells, both kinds of shared walls: a fold of the couple, and the count 0 → 1.
+#[test]
+fn four_cell_chains_fold() {
+    for shared in [SharedWalls::Double, SharedWalls::Single] {
+        let tr = chain_trace(4, shared, 1e-6, opts(1e-6));
+        assert!(tr.complete, "{}", tr.stop);
+        assert_eq!(tr.folds.len(), 1);
+        assert_stability(&tr);
+        let fold = &tr.points[tr.folds[0].point];
+        // The outputs balance the load: the clamp's couple is the end couple.
+        let eq = &fold.equilibrium;
+        assert!((eq.reaction.couple_hat - fold.couple_hat).abs() < 1e-12);
+        assert!(eq.error_estimate < 1e-6, "{:e}", eq.error_estimate);
+    }
+}
