@@ -112,3 +112,32 @@ fn four_cell_chains_fold() {
         assert!(eq.error_estimate < 1e-6, "{:e}", eq.error_estimate);
     }
 }
+
+/// Two different cells (𝒫 = 1e-6 and 1e-5, fold moments 3.6129e-3 and 3.642e-3): the
+/// chain folds at about the weaker cell's fold moment (measured 1.1e-8 above it: the shared
+/// wall between different pressures couples the cells), a simple fold (the stronger cell
+/// stays stable), count 0 → 1.
+#[test]
+fn a_chain_of_different_cells_folds_at_the_weakest_cells_fold() {
+    let cell = cell();
+    let chain = Chain::uniform(&cell, 2, SharedWalls::Double, Natural::Flaccid).unwrap();
+    let p = [1e-6, 1e-5].map(|p| cell.pressure_from_hat(p));
+    let load = ChainLoad {
+        pressures: p.to_vec(),
+        ..ChainLoad::default()
+    };
+    let solve = opts(1e-8);
+    let tr = trace_couple(&chain, &load, &trace_options(solve, 1), |_, _| Ok(())).unwrap();
+    assert!(tr.complete, "{}", tr.stop);
+    assert_stability(&tr);
+    let weakest = p
+        .iter()
+        .map(|&p| fold_moment(&cell, p, &solve).unwrap().moment_hat.unwrap())
+        .fold(f64::INFINITY, f64::min);
+    let d = tr.folds[0].couple_hat - weakest;
+    eprintln!(
+        "fold {} vs the weaker cell's {weakest} ({d:e})",
+        tr.folds[0].couple_hat
+    );
+    assert!(d.abs() < 1e-7, "{d:e}");
+}
