@@ -74,7 +74,9 @@
 //! [`ArclengthOptions::fold_tol`]. Since `λ − λ_f ≈ ½ λ̈ (σ − σ_f)²`, `λ` at the located
 //! point is within `λ̇² / (2|λ̈|)` of the discrete problem's fold: to round-off. The fold
 //! point is inserted into [`Branch::points`] (flagged [`BranchPoint::is_fold`]) before the
-//! point past it. Two folds within one step would go unnoticed (`λ̇` would change sign
+//! point past it. If a re-solve of the location fails, the step across the fold is retried
+//! 4× shorter (a tighter bracket); at [`ArclengthOptions::min_step`] the trace stops with
+//! [`ArclengthError::FoldLocation`]. Two folds within one step would go unnoticed (`λ̇` would change sign
 //! twice): [`ArclengthOptions::max_step`] bounds the step. The Newton matrix of the family's
 //! own problem at fixed `λ` is singular at a fold, so [`Linearization::new`] at a fold point
 //! is (nearly) singular; the point is otherwise an ordinary converged solution.
@@ -633,6 +635,12 @@ pub fn trace<Pa: ArcPath>(
             let located = locate_fold(path, &cur, ds, new.dlambda, opts.fold_tol, &sopts);
             let (fold, dsf, iterations) = match located {
                 Ok(v) => v,
+                // A re-solve inside a long step across the fold failed: cross it again with
+                // a shorter step (a tighter bracket, closer predictors).
+                Err(_) if ds > opts.min_step => {
+                    step = (ds * 0.25).max(opts.min_step);
+                    continue;
+                }
                 Err(cause) => {
                     return Err(ArclengthError::FoldLocation {
                         lambda: cur.lambda,
@@ -718,7 +726,7 @@ impl<'a, F: Family> FamilyArc<'a, F> {
 type TwoPointState = ArcState<Solution, Sensitivity, TwoPointWork>;
 
 /// Locate `s` in the mesh `x`: interval and relative position.
-fn locate(x: &[f64], s: f64) -> (usize, f64) {
+pub(crate) fn locate(x: &[f64], s: f64) -> (usize, f64) {
     let nodes = x.len();
     let i = x
         .partition_point(|&v| v <= s)
@@ -731,7 +739,7 @@ fn locate(x: &[f64], s: f64) -> (usize, f64) {
 /// `(1/L) ∫ g(s, u(s)) ds` over the mesh `x` (length `L`) by Simpson's rule on the Lobatto
 /// midpoint stages, with `u` given at the nodes (`uy`, slopes `uf`; `n` per node) and
 /// `g(s, u, scratch)` (`scratch`: `n` entries).
-fn mean_product(
+pub(crate) fn mean_product(
     x: &[f64],
     n: usize,
     uy: &[f64],
@@ -1305,11 +1313,25 @@ pub fn resolve_on_mesh<F: Family>(
         )
     };
     let (at0, f0) = solve_at(0.0, None)?;
-    let Some(fold_tol) = fold else {
-        return Ok(finish(at0));
-    };
+    match fold {
+        None => Ok(finish(at0)),
+        Some(fold_tol) => refine_fold(solve_at, at0, f0, fold_tol).map(finish),
+    }
+}
+
+/// The fold of a discrete branch near a point of another discretization's fold (the fold
+/// mode of [`resolve_on_mesh`]): `solve_at(Δσ, guess)` solves the augmented problem about
+/// the point at `Δσ` on the new discretization and returns its solution and the unit
+/// tangent's `λ̇`; `at0`, `f0` are its values at `Δσ = 0`. Regula falsi (Illinois) on
+/// `λ̇(Δσ) = 0` after a bracketing search, until `|λ̇| ≤ fold_tol`.
+pub(crate) fn refine_fold<S: Clone>(
+    mut solve_at: impl FnMut(f64, Option<S>) -> Result<(S, f64), BvpError>,
+    at0: S,
+    f0: f64,
+    fold_tol: f64,
+) -> Result<S, BvpError> {
     if f0.abs() <= fold_tol {
-        return Ok(finish(at0));
+        return Ok(at0);
     }
     // Bracket the fine mesh's fold: it lies a short way along the branch, on the side where
     // λ̇ changes sign (λ̇ is linear in Δσ near a simple fold; the coarse fold's own curvature
@@ -1338,7 +1360,7 @@ pub fn resolve_on_mesh<F: Family>(
         fb = f;
         sb = s;
         if fb.abs() <= fold_tol {
-            return Ok(finish(sb));
+            return Ok(sb);
         }
         guess_ds = b - fb * (b - a) / (fb - fa);
     }
@@ -1360,7 +1382,7 @@ pub fn resolve_on_mesh<F: Family>(
         }
         let (sc, fc) = solve_at(c, Some(slo.clone()))?;
         if fc.abs() <= fold_tol || (hi - lo) <= FOLD_SIGMA_TOL * (1.0 + c.abs()) {
-            return Ok(finish(sc));
+            return Ok(sc);
         }
         if fc * fhi > 0.0 {
             hi = c;
