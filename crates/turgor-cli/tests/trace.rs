@@ -188,8 +188,10 @@ fn trace_cells_follows_the_chains_couple_through_its_fold() {
     // cell's fold moment (μ̂ ≈ 3.6129e-3, README).
     let m: f64 = recs[i][col("moment")].parse().unwrap();
     assert!((m - 3.6129e-3).abs() < 1e-7, "{m}");
+    // 0 up to the fold; not given past it for N > 1 (several directions may go unstable
+    // together: the cells are copies).
     for (j, r) in recs.iter().enumerate() {
-        let expected = if j > i { "1" } else { "0" };
+        let expected = if j > i { "" } else { "0" };
         assert_eq!(&r[col("unstable_directions")], expected, "row {j}");
     }
     assert!(stderr(&out).contains("fold (maximum) at the end couple"));
@@ -208,7 +210,8 @@ fn trace_cells_follows_the_chains_couple_through_its_fold() {
     let points = v["points"].as_array().unwrap();
     assert_eq!(points[k]["fold"], "max");
     assert_eq!(points[k]["moment"], folds[0]["load_hat"]);
-    assert_eq!(points[k + 1]["unstable_directions"], 1);
+    assert!(points[k + 1]["unstable_directions"].is_null());
+    assert_eq!(points[k]["unstable_directions"], 0);
     assert_eq!(points[0]["cells"].as_array().unwrap().len(), 2);
     for key in [
         "rotation",

@@ -46,20 +46,30 @@ fn chain_trace(n: usize, shared: SharedWalls, p_hat: f64, solve: SolveOptions) -
     tr
 }
 
-/// Every point's count: 0 up to the fold (the fold itself counts the smaller side), 1 past
-/// a maximum of the couple.
-fn assert_stability(tr: &ChainTrace) {
-    assert!(tr.stability_note.is_none(), "{:?}", tr.stability_note);
+/// Every point's count: 0 up to the fold (the fold itself counts the smaller side); past a
+/// maximum of the couple 1 for a single cell, and not given for longer chains (several
+/// directions may go unstable together there), with a note saying so.
+fn assert_stability(tr: &ChainTrace, cells: usize) {
     let fold = &tr.folds[0];
     assert_eq!(fold.kind, FoldKind::Maximum);
     for (i, p) in tr.points.iter().enumerate() {
+        let expected = match (i > fold.point, cells) {
+            (false, _) => Some(0),
+            (true, 1) => Some(1),
+            (true, _) => None,
+        };
         assert_eq!(
-            p.unstable_directions,
-            Some(usize::from(i > fold.point)),
+            p.unstable_directions, expected,
             "point {i} at μ̂ {}",
             p.couple_hat
         );
     }
+    assert_eq!(
+        tr.stability_note.is_some(),
+        cells > 1,
+        "{:?}",
+        tr.stability_note
+    );
     assert!(tr.points.len() > fold.point + 1, "a point past the fold");
 }
 
@@ -69,7 +79,7 @@ fn one_cell_chain_folds_at_the_cells_fold_moment() {
     let tr = chain_trace(1, SharedWalls::Double, 1e-6, solve);
     assert!(tr.complete, "{}", tr.stop);
     assert_eq!(tr.folds.len(), 1);
-    assert_stability(&tr);
+    assert_stability(&tr, 1);
     let cell = cell();
     let fm = fold_moment(&cell, cell.pressure_from_hat(1e-6), &solve).unwrap();
     let mu = fm.moment_hat.unwrap();
@@ -89,7 +99,7 @@ fn chains_fold_and_lose_stability_there() {
         let tr = chain_trace(2, shared, 1e-6, opts(1e-6));
         assert!(tr.complete, "{}", tr.stop);
         assert_eq!(tr.folds.len(), 1);
-        assert_stability(&tr);
+        assert_stability(&tr, 2);
         // The rotation grows along the branch up to the fold and beyond.
         let f = tr.folds[0].point;
         assert!(tr.points[f].equilibrium.rotation > tr.points[0].equilibrium.rotation);
@@ -104,7 +114,7 @@ fn four_cell_chains_fold() {
         let tr = chain_trace(4, shared, 1e-6, opts(1e-6));
         assert!(tr.complete, "{}", tr.stop);
         assert_eq!(tr.folds.len(), 1);
-        assert_stability(&tr);
+        assert_stability(&tr, 4);
         let fold = &tr.points[tr.folds[0].point];
         // The outputs balance the load: the clamp's couple is the end couple.
         let eq = &fold.equilibrium;
@@ -129,7 +139,7 @@ fn a_chain_of_different_cells_folds_at_the_weakest_cells_fold() {
     let solve = opts(1e-8);
     let tr = trace_couple(&chain, &load, &trace_options(solve, 1), |_, _| Ok(())).unwrap();
     assert!(tr.complete, "{}", tr.stop);
-    assert_stability(&tr);
+    assert_stability(&tr, 2);
     let weakest = p
         .iter()
         .map(|&p| fold_moment(&cell, p, &solve).unwrap().moment_hat.unwrap())

@@ -192,7 +192,11 @@ fn stability_changes_by_one_at_each_fold() {
     // Every state meets the error target (the start at μ = 0 included: its load is zero to
     // round-off, and a relative change of it is no error).
     for p in &t.points {
-        assert!(p.equilibrium.error_estimate <= 1e-9, "{}", p.equilibrium.error_estimate);
+        assert!(
+            p.equilibrium.error_estimate <= 1e-9,
+            "{}",
+            p.equilibrium.error_estimate
+        );
     }
     let f = t.folds[0].point;
     let counts: Vec<usize> = t

@@ -23,7 +23,9 @@
 //! starts at 0 (the start is reached from the stress-free flaccid chain by natural-parameter
 //! continuation, which never passes a fold) and changes by one at each simple fold
 //! ([`turgor_bvp::arclength::unstable_directions`]); branch points (symmetry-breaking
-//! bifurcations) are not detected: the count assumes there are none on the path.
+//! bifurcations) are not detected: the count assumes there are none on the path. Past the
+//! first fold of a chain of more than one cell the count is not given (several directions
+//! can go unstable together there: `N` for a uniform chain, whose cells are copies).
 
 use std::ops::ControlFlow;
 
@@ -268,12 +270,24 @@ impl Assembly<'_> {
         // branch's own points.
         let n = self.chain.len();
         let beta = |p: &MultiBranchPoint| -p.solution.globals[4 * n + 2];
+        // Up to the first fold the count is 0; past it, only for a single cell: the cells of a
+        // chain are nearly independent under a couple (exact copies of the periodic cell with
+        // double shared walls), so at its fold several eigenvalues vanish nearly together (N
+        // for a uniform chain) and the exchange of stability at a simple fold (one direction)
+        // would undercount.
+        let first_fold = branch.folds.first().map(|f| f.point_index);
         let stability_note = match unstable_directions(branch, beta, 0) {
             Ok(counts) => {
-                for (p, c) in points.iter_mut().zip(counts) {
-                    p.unstable_directions = Some(c);
+                for (j, (p, c)) in points.iter_mut().zip(counts).enumerate() {
+                    if n == 1 || first_fold.is_none_or(|f| j <= f) {
+                        p.unstable_directions = Some(c);
+                    }
                 }
-                None
+                (n > 1 && first_fold.is_some()).then(|| {
+                    "past the first fold of a chain of N > 1 cells the count is not given: several \
+                     directions (N for a uniform chain) may become unstable together there"
+                        .to_string()
+                })
             }
             Err(e) => Some(format!("the stability count could not be followed: {e}")),
         };
