@@ -1066,9 +1066,10 @@ impl<F: Family> BvpProblem for Augmented<'_, F> {
     }
 }
 
-/// Copy the family's boundary Jacobian rows (`gy`: rows × n, `gp`: rows × k, `gl`: the `λ`
-/// column) into the augmented ones (rows × (n + 1), rows × (k + 1)).
-fn scatter_rows(
+/// Copy the family's boundary Jacobian rows (`gy`: rows × n, `gp`: rows × k — the unknown
+/// parameters, or a segment's globals —, `gl`: the `λ` column) into the augmented ones
+/// (rows × (n + 1), rows × (k + 1)). Shared with [`crate::multiseg_arc`].
+pub(crate) fn scatter_rows(
     n: usize,
     k: usize,
     gy: &[f64],

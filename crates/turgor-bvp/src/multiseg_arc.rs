@@ -57,8 +57,8 @@ use std::cell::RefCell;
 use std::ops::ControlFlow;
 
 use crate::arclength::{
-    locate, mean_product, refine_fold, trace, ArcPath, ArcState, ArclengthError, ArclengthOptions,
-    Branch, BranchPoint,
+    locate, mean_product, refine_fold, scatter_rows, trace, ArcPath, ArcState, ArclengthError,
+    ArclengthOptions, Branch, BranchPoint,
 };
 use crate::collocation::{hermite, stage_value};
 use crate::continuation::{defect_ratio, path_defect_terms};
@@ -577,24 +577,6 @@ impl<F: MultiFamily> MultiSegmentProblem for Augmented<'_, F> {
             jac.global(ng, j, d);
         }
         jac.global(ng, ng, self.base.lambda_weight * self.base.dl);
-    }
-}
-
-/// Copy the family's boundary Jacobian rows (`gy`: rows × n, `gg`: rows × q, `gl`: the `λ`
-/// column) into the augmented ones (rows × (n + 1), rows × (q + 1)).
-fn scatter_rows(
-    n: usize,
-    q: usize,
-    gy: &[f64],
-    gg: &[f64],
-    gl: &[f64],
-    dgdy: &mut [f64],
-    dgdg: &mut [f64],
-) {
-    for (r, &l) in gl.iter().enumerate() {
-        dgdy[r * (n + 1)..r * (n + 1) + n].copy_from_slice(&gy[r * n..(r + 1) * n]);
-        dgdg[r * (q + 1)..r * (q + 1) + q].copy_from_slice(&gg[r * q..(r + 1) * q]);
-        dgdg[r * (q + 1) + q] = l;
     }
 }
 

@@ -180,6 +180,26 @@ fn finish(
     Ok(())
 }
 
+/// The trace's options from the flags (`range` in the varied load's dimensionless units).
+fn trace_options(
+    args: &TraceArgs,
+    vary: Vary,
+    range: (f64, f64),
+    solve: turgor::SolveOptions,
+) -> TraceOptions {
+    TraceOptions {
+        vary,
+        direction: match args.direction {
+            DirectionArg::Up => 1.0,
+            DirectionArg::Down => -1.0,
+        },
+        range,
+        max_points: args.max_points,
+        max_folds: args.max_folds,
+        solve,
+    }
+}
+
 pub fn run_trace(args: TraceArgs) -> Result<(), CliError> {
     if args.cells.is_some() {
         return run_chain_trace(args);
@@ -204,17 +224,7 @@ pub fn run_trace(args: TraceArgs) -> Result<(), CliError> {
         Vary::Pressure => cell.pressure_hat(load.pressure),
     };
     check_start(vary, start, from, to)?;
-    let topts = TraceOptions {
-        vary,
-        direction: match args.direction {
-            DirectionArg::Up => 1.0,
-            DirectionArg::Down => -1.0,
-        },
-        range: (from, to),
-        max_points: args.max_points,
-        max_folds: args.max_folds,
-        solve: opts,
-    };
+    let topts = trace_options(&args, vary, (from, to), opts);
     let pb = progress_bar(args.max_points as u64, args.quiet);
     let stop = interrupt_flag();
     // Ctrl-C is noticed in both phases: the continuation, then each point's outputs.
@@ -316,17 +326,7 @@ fn run_chain_trace(args: TraceArgs) -> Result<(), CliError> {
     let (vary, from, to) = range(&args)?;
     let start = load.couple / (chain.mean_stretching_modulus() * chain.lateral_length());
     check_start(vary, start, from, to)?;
-    let topts = TraceOptions {
-        vary,
-        direction: match args.direction {
-            DirectionArg::Up => 1.0,
-            DirectionArg::Down => -1.0,
-        },
-        range: (from, to),
-        max_points: args.max_points,
-        max_folds: args.max_folds,
-        solve: opts,
-    };
+    let topts = trace_options(&args, vary, (from, to), opts);
     let pb = progress_bar(args.max_points as u64, args.quiet);
     let stop = interrupt_flag();
     let t = trace_couple(&chain, &load, &topts, |_, couple_hat| {
