@@ -1381,6 +1381,25 @@ fn check_shapes<P: MultiSegmentProblem + ?Sized>(
     Ok(())
 }
 
+/// For tests of problems of `k` segments in a row joined at `k − 1` junctions: the globals
+/// each segment touches (segment `s` touches junction `s − 1` on its left and `s` on its
+/// right; junction `j` is global `j`).
+#[cfg(test)]
+pub(crate) fn junction_globals(k: usize) -> Vec<Vec<usize>> {
+    (0..k)
+        .map(|s| {
+            let mut v = vec![];
+            if s >= 1 {
+                v.push(s - 1);
+            }
+            if s + 1 < k {
+                v.push(s);
+            }
+            v
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1399,19 +1418,11 @@ mod tests {
         fn new(k: usize, c: f64) -> Self {
             // Segment k touches U_k (if k ≥ 1) and U_{k+1} (if k + 1 ≤ K − 1); global j − 1
             // is U_j.
-            let globals = (0..k)
-                .map(|s| {
-                    let mut v = vec![];
-                    if s >= 1 {
-                        v.push(s - 1);
-                    }
-                    if s + 1 < k {
-                        v.push(s);
-                    }
-                    v
-                })
-                .collect();
-            Self { k, c, globals }
+            Self {
+                k,
+                c,
+                globals: junction_globals(k),
+            }
         }
         fn exact(&self, s: f64) -> f64 {
             (-self.c.sqrt() * s).exp()

@@ -879,18 +879,7 @@ mod tests {
     impl SplitBratu {
         fn new(lambda: f64, breaks: &[f64]) -> Self {
             let k = breaks.len() - 1;
-            let globals = (0..k)
-                .map(|s| {
-                    let mut g = vec![];
-                    if s >= 1 {
-                        g.push(s - 1);
-                    }
-                    if s + 1 < k {
-                        g.push(s);
-                    }
-                    g
-                })
-                .collect();
+            let globals = crate::multiseg::junction_globals(k);
             Self {
                 lambda,
                 breaks: breaks.to_vec(),
