@@ -429,25 +429,12 @@ pub fn data_derivative<P: BvpProblem + ?Sized, D: DataDerivative + ?Sized>(
     p: &[f64],
     ws: &mut Workspace,
 ) -> DataTerms {
-    let n = problem.n_states();
-    let k = problem.n_params();
-    let m = n + k;
-    let na = problem.n_left();
-    let nodes = x.len();
-    let mut out = vec![0.0; nodes * m];
-    d.bc_left_dq(&y[..n], p, &mut out[..na]);
-    let mut fq = vec![0.0; nodes * n];
-    d.rhs_dq_batch(x, y, p, &mut fq);
-    let mut fq_mid = vec![0.0; (nodes - 1) * n];
-    d.rhs_dq_batch(&ws.xmid, &ws.ymid, p, &mut fq_mid);
-    ensure_mid_jacobians(problem, p, ws);
-    interval_data_rows(n, m, na, x, ws, &fq, &fq_mid, &mut out);
-    let off = na + (nodes - 1) * m;
-    d.bc_right_dq(&y[(nodes - 1) * n..], p, &mut out[off..]);
+    let (rows, at_nodes, mut at_stages) =
+        crate::solver::data_terms::<crate::solver::Lobatto4, P, D>(problem, d, x, y, p, ws);
     DataTerms {
-        rows: out,
-        at_nodes: fq,
-        at_midpoints: fq_mid,
+        rows,
+        at_nodes,
+        at_midpoints: at_stages.swap_remove(0),
     }
 }
 

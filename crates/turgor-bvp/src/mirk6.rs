@@ -114,6 +114,9 @@ pub struct Workspace {
     jp_node: Vec<f64>,
     jy_stage: [Vec<f64>; 3],
     jp_stage: [Vec<f64>; 3],
+    /// Whether the Jacobians belong to the current point (set by [`jacobian`], cleared by
+    /// [`residual`]).
+    jacobians_valid: bool,
 }
 
 impl Drop for Workspace {
@@ -164,6 +167,12 @@ impl Workspace {
     pub fn slopes(&self) -> &[f64] {
         &self.stages.f_nodes
     }
+    /// The abscissae and values of the three stages of the last [`residual`].
+    pub fn stage_points(&self) -> Vec<(&[f64], &[f64])> {
+        (0..3)
+            .map(|r| (&self.xs[r][..], &self.stages.y[r][..]))
+            .collect()
+    }
 }
 
 /// Evaluate the MIRK6 residual in ABD row order (left BCs, then per interval `n` rows and `k`
@@ -183,6 +192,7 @@ pub fn residual<P: BvpProblem + ?Sized>(
     let nodes = x.len();
     let intervals = nodes - 1;
     ws.prepare(x, n);
+    ws.jacobians_valid = false;
     problem.rhs_batch(x, y, p, &mut ws.stages.f_nodes);
     let st = &mut ws.stages;
     let f = &st.f_nodes;
@@ -266,6 +276,7 @@ pub fn jacobian<P: BvpProblem + ?Sized>(
         (4, 2) => interval_blocks(Fixed::<4, 2>, x, ws, &mut a),
         (4, 1) => interval_blocks(Fixed::<4, 1>, x, ws, &mut a),
         (8, 3) => interval_blocks(Fixed::<8, 3>, x, ws, &mut a),
+        (6, 0) => interval_blocks(Fixed::<6, 0>, x, ws, &mut a),
         _ => interval_blocks(Dynamic { n, k }, x, ws, &mut a),
     }
     a
@@ -387,6 +398,63 @@ fn fill_jacobians<P: BvpProblem + ?Sized>(
             &mut ws.jp_stage[r],
         );
     }
+    ws.jacobians_valid = true;
+}
+
+/// Make sure `ws` holds `∂f/∂y`, `∂f/∂p` at the nodes and stages of its last [`residual`]
+/// (computed by [`jacobian`], else evaluated here).
+pub(crate) fn ensure_jacobians<P: BvpProblem + ?Sized>(
+    problem: &P,
+    x: &[f64],
+    y: &[f64],
+    p: &[f64],
+    ws: &mut Workspace,
+) {
+    if !ws.jacobians_valid {
+        fill_jacobians(problem, x, y, p, ws);
+    }
+}
+
+/// The interval rows of `∂F/∂q` of the MIRK6 residual (ABD row order, block size `n + k`; the
+/// boundary rows and the parameter rows untouched) for a datum whose `∂f/∂q` is `fq` at the
+/// nodes and `fq_stages[r]` at stage `r`: the residual's derivative at fixed `(y, p)`, i.e.
+/// the stage formulas applied to the forcing alone (`dY₁ = h(9/64 fq_i − 3/64 fq_{i+1})`,
+/// `dF₁ = J₁ dY₁ + fq₁`, …) and `−h Σ b_r dF_r`. `ws` holds the Jacobians at the point
+/// ([`ensure_jacobians`]).
+pub(crate) fn interval_data_rows<P: BvpProblem + ?Sized>(
+    problem: &P,
+    x: &[f64],
+    ws: &Workspace,
+    fq: &[f64],
+    fq_stages: &[Vec<f64>],
+    out: &mut [f64],
+) {
+    let (n, k) = (problem.n_states(), problem.n_params());
+    let m = n + k;
+    let na = problem.n_left();
+    let zero = vec![0.0; 2 * n];
+    let mut scratch = vec![0.0; 6 * n];
+    for i in 0..x.len() - 1 {
+        let (a, b, e) = (i * n, (i + 1) * n, (i + 2) * n);
+        let h = x[i + 1] - x[i];
+        let (dys, dfs) = scratch.split_at_mut(3 * n);
+        let (fi, fj) = (&fq[a..b], &fq[b..e]);
+        for r in 0..3 {
+            let (done, rest) = dfs.split_at_mut(r * n);
+            let (dy, df) = (&mut dys[r * n..(r + 1) * n], &mut rest[..n]);
+            if r < 2 {
+                outer_stage(r, h, &zero[..n], &zero[n..], fi, fj, dy);
+            } else {
+                let (f1, f2) = (&done[..n], &done[n..2 * n]);
+                middle_stage(h, &zero[..n], &zero[n..], fi, fj, f1, f2, dy);
+            }
+            df.copy_from_slice(&fq_stages[r][a..b]);
+            mat_vec_add(&ws.jy_stage[r][a * n..b * n], dy, df);
+        }
+        for c in 0..n {
+            out[na + i * m + c] = -quadrature(h, fi[c], fj[c], dfs[c], dfs[n + c], dfs[2 * n + c]);
+        }
+    }
 }
 
 /// `out += J v` for a row-major `J` (`out.len()` × `v.len()`).
@@ -406,7 +474,7 @@ fn mat_vec_add(j: &[f64], v: &[f64], out: &mut [f64]) {
 /// forcing (`∂f/∂q` at the nodes, `fq_nodes`, and at the stages, `fq_stages`, consumed): the
 /// scheme's stage formulas applied to the linearized equations. `ws` from [`jacobian`] at the
 /// point.
-fn tangent_stages(
+pub(crate) fn tangent_stages(
     x: &[f64],
     (n, k): (usize, usize),
     (dy, dp): (&[f64], &[f64]),
@@ -537,34 +605,10 @@ impl Linearization6 {
         // applied to the forcing alone (dY₁ = h(9/64 fq_i − 3/64 fq_j), dF₁ = J₁ dY₁ + fq₁, …).
         let mut rhs = vec![0.0; nodes * m];
         d.bc_left_dq(&self.y[..n], &self.p, &mut rhs[..na]);
-        rhs[..na].iter_mut().for_each(|v| *v = -*v);
-        let zero = vec![0.0; 2 * n];
-        let mut scratch = vec![0.0; 6 * n];
-        for i in 0..nodes - 1 {
-            let (a, b, e) = (i * n, (i + 1) * n, (i + 2) * n);
-            let h = self.x[i + 1] - self.x[i];
-            let (dys, dfs) = scratch.split_at_mut(3 * n);
-            let (fi, fj) = (&fq[a..b], &fq[b..e]);
-            for r in 0..3 {
-                let (done, rest) = dfs.split_at_mut(r * n);
-                let (dy, df) = (&mut dys[r * n..(r + 1) * n], &mut rest[..n]);
-                if r < 2 {
-                    outer_stage(r, h, &zero[..n], &zero[n..], fi, fj, dy);
-                } else {
-                    let (f1, f2) = (&done[..n], &done[n..2 * n]);
-                    middle_stage(h, &zero[..n], &zero[n..], fi, fj, f1, f2, dy);
-                }
-                df.copy_from_slice(&fq_stages[r][a..b]);
-                mat_vec_add(&self.ws.jy_stage[r][a * n..b * n], dy, df);
-            }
-            for c in 0..n {
-                rhs[na + i * m + c] =
-                    quadrature(h, fi[c], fj[c], dfs[c], dfs[n + c], dfs[2 * n + c]);
-            }
-        }
+        interval_data_rows(problem, &self.x, &self.ws, &fq, &fq_stages, &mut rhs);
         let off = na + (nodes - 1) * m;
         d.bc_right_dq(&self.y[(nodes - 1) * n..], &self.p, &mut rhs[off..]);
-        rhs[off..].iter_mut().for_each(|v| *v = -*v);
+        rhs.iter_mut().for_each(|v| *v = -*v);
         self.lu.solve_in_place(&mut rhs);
         let mut dy = vec![0.0; nodes * n];
         for i in 0..nodes {
@@ -604,16 +648,28 @@ impl Linearization6 {
     /// `y'' = ∂f/∂y f + ∂f/∂s` at the nodes (node-major), for the quintic Hermite interpolant
     /// ([`quintic_hermite`]); `∂f/∂s` from [`BvpProblem::rhs_ds`].
     pub fn second_derivatives<P: BvpProblem + ?Sized>(&self, problem: &P) -> Vec<f64> {
-        let n = problem.n_states();
-        let mut out = vec![0.0; self.y.len()];
-        let f = self.ws.slopes();
-        for i in 0..self.x.len() {
-            let (a, b) = (i * n, (i + 1) * n);
-            problem.rhs_ds(self.x[i], &self.y[a..b], &self.p, &mut out[a..b]);
-            mat_vec_add(&self.ws.jy_node[a * n..b * n], &f[a..b], &mut out[a..b]);
-        }
-        out
+        second_derivatives_of(problem, &self.x, &self.y, &self.p, &self.ws)
     }
+}
+
+/// `y'' = ∂f/∂y f + ∂f/∂s` at the nodes (node-major) of the solution `(x, y, p)` whose
+/// residual and Jacobians `ws` holds ([`ensure_jacobians`]).
+pub(crate) fn second_derivatives_of<P: BvpProblem + ?Sized>(
+    problem: &P,
+    x: &[f64],
+    y: &[f64],
+    p: &[f64],
+    ws: &Workspace,
+) -> Vec<f64> {
+    let n = problem.n_states();
+    let mut out = vec![0.0; y.len()];
+    let f = ws.slopes();
+    for (i, &s) in x.iter().enumerate() {
+        let (a, b) = (i * n, (i + 1) * n);
+        problem.rhs_ds(s, &y[a..b], p, &mut out[a..b]);
+        mat_vec_add(&ws.jy_node[a * n..b * n], &f[a..b], &mut out[a..b]);
+    }
+    out
 }
 
 impl Linearized for Linearization6 {

@@ -33,14 +33,14 @@
 
 use crate::abd::AbdLu;
 use crate::banded::{BandLu, BandMatrix};
-use crate::collocation::{self, Workspace};
+use crate::collocation;
 use crate::continuation::{
     defect_ratio, follow, path_defect_terms, ContinuationError, ContinuationOptions, Path,
 };
 use crate::error::BvpError;
 use crate::newton::{damped_newton, rescale_weights, NewtonSystem, Persistence};
 use crate::problem::{BvpProblem, DataDerivative};
-use crate::solver::{Sensitivity, Solution, SolverOptions};
+use crate::solver::{Lobatto4, Scheme, Sensitivity, Solution, SolverOptions};
 use crate::stages::Stages;
 
 /// A multi-segment problem (module documentation). Matrices are dense, row-major, per point
@@ -70,6 +70,19 @@ pub trait MultiSegmentProblem {
     }
     /// `∂f/∂g_local` (n × q per point, arriving zeroed).
     fn rhs_globals_batch(&self, seg: usize, s: &[f64], y: &[f64], g: &[f64], dfdg: &mut [f64]);
+    /// `∂f/∂s` of segment `seg` at `(s, y)` (n entries), for the second derivatives of the
+    /// 6th-order interpolant ([`MultiLinearization::second_derivatives`]). The default takes
+    /// central differences (relative error ~1e-10); override it when `f` does not depend on
+    /// `s` (return zeros) or the derivative is known.
+    fn rhs_ds(&self, seg: usize, s: f64, y: &[f64], g: &[f64], out: &mut [f64]) {
+        let h = 1e-5 * (1.0 + s.abs());
+        let mut fm = vec![0.0; out.len()];
+        self.rhs_batch(seg, &[s + h], y, g, out);
+        self.rhs_batch(seg, &[s - h], y, g, &mut fm);
+        for (o, m) in out.iter_mut().zip(&fm) {
+            *o = (*o - m) / (2.0 * h);
+        }
+    }
 
     /// Left boundary rows of segment `seg`.
     fn bc_left(&self, seg: usize, ya: &[f64], g: &[f64], out: &mut [f64]);
@@ -271,6 +284,9 @@ impl<P: MultiSegmentProblem + ?Sized> BvpProblem for AtGlobals<'_, P> {
         self.problem
             .rhs_jacobian_batch(self.seg, s, y, &self.g, dfdy);
     }
+    fn rhs_ds(&self, s: f64, y: &[f64], _p: &[f64], out: &mut [f64]) {
+        self.problem.rhs_ds(self.seg, s, y, &self.g, out);
+    }
     fn bc_left(&self, ya: &[f64], _p: &[f64], g: &mut [f64]) {
         self.problem.bc_left(self.seg, ya, &self.g, g);
     }
@@ -313,27 +329,27 @@ impl<D: MultiSegmentDerivative + ?Sized> DataDerivative for SegmentDatum<'_, D> 
 
 /// The residuals of the whole system at one point: per segment its collocation residual (ABD
 /// row order) with the workspace of that evaluation, and the coupling residual.
-struct Evaluation {
-    ws: Vec<Workspace>,
+struct Evaluation<S: Scheme> {
+    ws: Vec<S::Workspace>,
     res: Vec<Vec<f64>>,
     coupling: Vec<f64>,
 }
 
 /// Evaluate the residuals at `sol`; `None` if any value is not finite.
-fn evaluate<P: MultiSegmentProblem + ?Sized>(
+fn evaluate<S: Scheme, P: MultiSegmentProblem + ?Sized>(
     problem: &P,
     sol: &MultiSolution,
-) -> Option<Evaluation> {
+) -> Option<Evaluation<S>> {
     let k = problem.n_segments();
     let mut ev = Evaluation {
-        ws: (0..k).map(|_| Workspace::default()).collect(),
+        ws: (0..k).map(|_| S::Workspace::default()).collect(),
         res: Vec::with_capacity(k),
         coupling: vec![0.0; problem.n_globals()],
     };
     for (seg, s) in sol.segments.iter().enumerate() {
         let at = AtGlobals::new(problem, seg, &sol.globals);
         let mut r = vec![0.0; collocation::system_size(&at, s.nodes())];
-        if !collocation::residual(&at, &s.x, &s.y, &[], &mut ev.ws[seg], &mut r) {
+        if !S::residual(&at, &s.x, &s.y, &[], &mut ev.ws[seg], &mut r) {
             return None;
         }
         ev.res.push(r);
@@ -341,10 +357,10 @@ fn evaluate<P: MultiSegmentProblem + ?Sized>(
     re_evaluate_coupling(problem, sol, &mut ev).then_some(ev)
 }
 
-fn re_evaluate_coupling<P: MultiSegmentProblem + ?Sized>(
+fn re_evaluate_coupling<S: Scheme, P: MultiSegmentProblem + ?Sized>(
     problem: &P,
     sol: &MultiSolution,
-    ev: &mut Evaluation,
+    ev: &mut Evaluation<S>,
 ) -> bool {
     ev.coupling.fill(0.0);
     let ends = Ends {
@@ -355,14 +371,14 @@ fn re_evaluate_coupling<P: MultiSegmentProblem + ?Sized>(
 }
 
 /// Re-evaluate `ev` at `sol` (same meshes), reusing its buffers; `false` if not finite.
-fn re_evaluate<P: MultiSegmentProblem + ?Sized>(
+fn re_evaluate<S: Scheme, P: MultiSegmentProblem + ?Sized>(
     problem: &P,
     sol: &MultiSolution,
-    ev: &mut Evaluation,
+    ev: &mut Evaluation<S>,
 ) -> bool {
     for (seg, s) in sol.segments.iter().enumerate() {
         let at = AtGlobals::new(problem, seg, &sol.globals);
-        if !collocation::residual(&at, &s.x, &s.y, &[], &mut ev.ws[seg], &mut ev.res[seg]) {
+        if !S::residual(&at, &s.x, &s.y, &[], &mut ev.ws[seg], &mut ev.res[seg]) {
             return false;
         }
     }
@@ -392,12 +408,12 @@ struct Step {
 }
 
 /// `∂F_k/∂g_k` of segment `seg` (ABD row order, one column after another), at the point of
-/// `ws` (the residual evaluated, midpoint Jacobians available after `jacobian`).
-fn global_columns<P: MultiSegmentProblem + ?Sized>(
+/// `ws` (the residual evaluated; the stages' Jacobians are evaluated if not at hand).
+fn global_columns<S: Scheme, P: MultiSegmentProblem + ?Sized>(
     problem: &P,
     at: &AtGlobals<P>,
     sol: &Solution,
-    ws: &mut Workspace,
+    ws: &mut S::Workspace,
 ) -> Vec<f64> {
     let seg = at.seg;
     let n = problem.n_states(seg);
@@ -433,25 +449,31 @@ fn global_columns<P: MultiSegmentProblem + ?Sized>(
             cols[c * dim + na + (nodes - 1) * n + r] = dgdg[r * q + c];
         }
     }
-    // Collocation rows, from ∂f/∂g at the nodes and midpoints.
+    // Collocation rows, from ∂f/∂g at the nodes and the stages.
     if problem.rhs_depends_on_globals(seg) {
         let mut fg = vec![0.0; nodes * n * q];
         problem.rhs_globals_batch(seg, &sol.x, &sol.y, &at.g, &mut fg);
-        let mut fg_mid = vec![0.0; (nodes - 1) * n * q];
-        problem.rhs_globals_batch(seg, &ws.xmid, &ws.ymid, &at.g, &mut fg_mid);
-        collocation::ensure_mid_jacobians(at, &[], ws);
+        let fg_stages: Vec<Vec<f64>> = S::stage_points(ws)
+            .into_iter()
+            .map(|(xs, ys)| {
+                let mut v = vec![0.0; xs.len() * n * q];
+                problem.rhs_globals_batch(seg, xs, ys, &at.g, &mut v);
+                v
+            })
+            .collect();
         let column =
             |v: &[f64], c: usize| -> Vec<f64> { v.chunks_exact(q).map(|row| row[c]).collect() };
         for c in 0..q {
-            let (fq, fq_mid) = (column(&fg, c), column(&fg_mid, c));
-            collocation::interval_data_rows(
-                n,
-                n,
-                na,
+            let fq = column(&fg, c);
+            let fq_stages: Vec<Vec<f64>> = fg_stages.iter().map(|v| column(v, c)).collect();
+            S::data_rows(
+                at,
                 &sol.x,
+                &sol.y,
+                &[],
                 ws,
                 &fq,
-                &fq_mid,
+                &fq_stages,
                 &mut cols[c * dim..(c + 1) * dim],
             );
         }
@@ -460,10 +482,10 @@ fn global_columns<P: MultiSegmentProblem + ?Sized>(
 }
 
 /// Factor the Newton matrix at `sol` (where `ev` was evaluated).
-fn factor<P: MultiSegmentProblem + ?Sized>(
+fn factor<S: Scheme, P: MultiSegmentProblem + ?Sized>(
     problem: &P,
     sol: &MultiSolution,
-    ev: &mut Evaluation,
+    ev: &mut Evaluation<S>,
 ) -> Result<Factorization, BvpError> {
     let mut lus = Vec::with_capacity(sol.segments.len());
     let mut xs = Vec::with_capacity(sol.segments.len());
@@ -477,19 +499,19 @@ fn factor<P: MultiSegmentProblem + ?Sized>(
 
 /// Segment `seg`'s factored collocation matrix and `X = −A⁻¹ ∂F/∂g_local`, at `sol` (where
 /// `ev` was evaluated).
-fn factor_segment<P: MultiSegmentProblem + ?Sized>(
+fn factor_segment<S: Scheme, P: MultiSegmentProblem + ?Sized>(
     problem: &P,
     sol: &MultiSolution,
-    ev: &mut Evaluation,
+    ev: &mut Evaluation<S>,
     seg: usize,
 ) -> Result<(AbdLu, Vec<f64>), BvpError> {
     let s = &sol.segments[seg];
     let at = AtGlobals::new(problem, seg, &sol.globals);
     let ws = &mut ev.ws[seg];
-    let jac = collocation::jacobian(&at, &s.x, &s.y, &[], ws);
+    let jac = S::jacobian(&at, &s.x, &s.y, &[], ws);
     let lu = jac.factor()?;
-    ws.recycle(jac);
-    let mut cols = global_columns(problem, &at, s, ws);
+    S::recycle(ws, jac);
+    let mut cols = global_columns::<S, P>(problem, &at, s, ws);
     cols.iter_mut().for_each(|v| *v = -*v);
     lu.solve_columns(&mut cols);
     Ok((lu, cols))
@@ -541,10 +563,10 @@ fn assemble<P: MultiSegmentProblem + ?Sized>(
 /// factored afresh, the others' factors kept from `old` (made at a nearby point on their
 /// meshes), the coupling and the reduced matrix rebuilt. Good for chord steps: refining a few
 /// of a chain's hundreds of rods then costs their factorizations, not the whole system's.
-fn refresh<P: MultiSegmentProblem + ?Sized>(
+fn refresh<S: Scheme, P: MultiSegmentProblem + ?Sized>(
     problem: &P,
     sol: &MultiSolution,
-    ev: &mut Evaluation,
+    ev: &mut Evaluation<S>,
     old: Factorization,
 ) -> Result<Factorization, BvpError> {
     let mut lus = Vec::with_capacity(sol.segments.len());
@@ -649,10 +671,10 @@ impl Factorization {
 /// A multi-segment problem at the iterate `sol`, as Newton sees it ([`crate::newton`]).
 /// Steps are flat: the segments' node-major state changes one after another, then the
 /// globals'.
-struct System<'a, P: ?Sized> {
+struct System<'a, S: Scheme, P: ?Sized> {
     problem: &'a P,
     sol: &'a mut MultiSolution,
-    ev: Evaluation,
+    ev: Evaluation<S>,
     /// Weights of the Newton norm per segment state and per global.
     w: (Vec<Vec<f64>>, Vec<f64>),
     saved: [Option<Iterate>; 2],
@@ -689,7 +711,7 @@ fn weights<P: MultiSegmentProblem + ?Sized>(
     (segs, globals)
 }
 
-impl<P: MultiSegmentProblem + ?Sized> NewtonSystem for System<'_, P> {
+impl<S: Scheme, P: MultiSegmentProblem + ?Sized> NewtonSystem for System<'_, S, P> {
     type Factor = Factorization;
     fn residual(&mut self) -> bool {
         re_evaluate(self.problem, self.sol, &mut self.ev)
@@ -760,13 +782,13 @@ impl<P: MultiSegmentProblem + ?Sized> NewtonSystem for System<'_, P> {
 /// says), first trying chord steps on `reuse` (a factorization of a nearby problem on the same
 /// meshes). Returns the evaluation at the converged point (its node slopes stored in `sol`),
 /// the iterations and the last factorization made.
-fn newton<P: MultiSegmentProblem + ?Sized>(
+fn newton<S: Scheme, P: MultiSegmentProblem + ?Sized>(
     problem: &P,
     sol: &mut MultiSolution,
     opts: &SolverOptions,
     reuse: Option<&Factorization>,
     persistence: Persistence,
-) -> Result<(Evaluation, usize, Option<Factorization>), BvpError> {
+) -> Result<(Evaluation<S>, usize, Option<Factorization>), BvpError> {
     let ev = evaluate(problem, sol).ok_or(BvpError::NonFinite)?;
     let reuse = reuse.filter(|f| f.same_meshes(sol));
     let mut sys = System {
@@ -779,28 +801,29 @@ fn newton<P: MultiSegmentProblem + ?Sized>(
     let (iters, last) = damped_newton(&mut sys, opts, reuse, persistence)?;
     let System { sol, ev, .. } = sys;
     for (s, ws) in sol.segments.iter_mut().zip(&ev.ws) {
-        s.f.copy_from_slice(&ws.f);
+        s.f.copy_from_slice(S::slopes(ws));
     }
     Ok((ev, iters, last))
 }
 
-/// A converged multi-segment solution's factored Newton matrix: exact derivatives of the
-/// discrete solution with respect to the problem's data.
-pub struct MultiLinearization {
+/// A converged multi-segment solution's factored Newton matrix under the scheme `S` (the
+/// 4th-order Lobatto IIIA collocation by default, [`crate::solver::Mirk6`] for 6th-order
+/// outputs): exact derivatives of the discrete solution with respect to the problem's data.
+pub struct MultiLinearization<S: Scheme = Lobatto4> {
     sol: MultiSolution,
-    ev: Evaluation,
+    ev: Evaluation<S>,
     /// The factored Newton matrix, made when a sensitivity first needs it (a re-solve for an
     /// error estimate only needs the stages).
     fac: Option<Factorization>,
 }
 
-impl MultiLinearization {
-    /// Factor the Newton matrix of `problem` at `sol` (a converged solution).
+impl<S: Scheme> MultiLinearization<S> {
+    /// Factor the Newton matrix of `problem` at `sol` (a converged solution of the scheme).
     pub fn new<P: MultiSegmentProblem + ?Sized>(
         problem: &P,
         sol: &MultiSolution,
     ) -> Result<Self, BvpError> {
-        let mut ev = evaluate(problem, sol).ok_or(BvpError::NonFinite)?;
+        let mut ev = evaluate::<S, P>(problem, sol).ok_or(BvpError::NonFinite)?;
         let fac = factor(problem, sol, &mut ev)?;
         Ok(Self {
             sol: sol.clone(),
@@ -831,8 +854,8 @@ impl MultiLinearization {
     }
 
     /// [`Self::sensitivity`] and, per segment, the derivatives of its node slopes and
-    /// midpoint stages along it (for exact derivatives of functionals computed by the
-    /// collocation quadrature, e.g. areas).
+    /// stages along it (for exact derivatives of functionals computed by the scheme's
+    /// quadrature, e.g. areas).
     pub fn sensitivity_with_stages<
         P: MultiSegmentProblem + ?Sized,
         D: MultiSegmentDerivative + ?Sized,
@@ -844,14 +867,20 @@ impl MultiLinearization {
         self.factored(problem)?;
         let sol = &self.sol;
         let mut rows = Vec::with_capacity(sol.segments.len());
-        let mut terms = Vec::with_capacity(sol.segments.len());
+        let mut forcing = Vec::with_capacity(sol.segments.len());
         for (seg, s) in sol.segments.iter().enumerate() {
             let at = AtGlobals::new(problem, seg, &sol.globals);
             let datum = SegmentDatum { d, seg, g: &at.g };
-            let mut t =
-                collocation::data_derivative(&at, &datum, &s.x, &s.y, &[], &mut self.ev.ws[seg]);
-            rows.push(std::mem::take(&mut t.rows));
-            terms.push(t);
+            let (r, fq, fq_stages) = crate::solver::data_terms::<S, _, _>(
+                &at,
+                &datum,
+                &s.x,
+                &s.y,
+                &[],
+                &mut self.ev.ws[seg],
+            );
+            rows.push(r);
+            forcing.push((fq, fq_stages));
         }
         let ends = Ends {
             sols: &sol.segments,
@@ -864,22 +893,21 @@ impl MultiLinearization {
         // datum's own ∂f/∂q where the segment's f depends on its globals.
         let mut stages = Vec::with_capacity(sol.segments.len());
         let mut segments = Vec::with_capacity(sol.segments.len());
-        for (seg, (s, (dy, mut t))) in sol
+        for (seg, (s, (dy, (mut fq, mut fq_stages)))) in sol
             .segments
             .iter()
-            .zip(step.segs.into_iter().zip(terms))
+            .zip(step.segs.into_iter().zip(forcing))
             .enumerate()
         {
             let n = s.n;
             let globals = problem.segment_globals(seg);
+            let ws = &self.ev.ws[seg];
             if problem.rhs_depends_on_globals(seg) && !globals.is_empty() {
                 let at = AtGlobals::new(problem, seg, &sol.globals);
                 let q = globals.len();
-                let ws = &self.ev.ws[seg];
-                for (pts, y, out) in [
-                    (&s.x[..], &s.y[..], &mut t.at_nodes),
-                    (&ws.xmid[..], &ws.ymid[..], &mut t.at_midpoints),
-                ] {
+                let points = std::iter::once((&s.x[..], &s.y[..])).chain(S::stage_points(ws));
+                let outs = std::iter::once(&mut fq).chain(fq_stages.iter_mut());
+                for ((pts, y), out) in points.zip(outs) {
                     let mut fg = vec![0.0; pts.len() * n * q];
                     problem.rhs_globals_batch(seg, pts, y, &at.g, &mut fg);
                     for (o, row) in out.iter_mut().zip(fg.chunks_exact(q)) {
@@ -891,14 +919,13 @@ impl MultiLinearization {
                     }
                 }
             }
-            stages.push(collocation::stage_derivatives(
+            stages.push(S::stage_derivatives(
                 &s.x,
-                n,
-                0,
-                &dy,
-                &[],
-                &t,
-                &self.ev.ws[seg],
+                (n, 0),
+                (&dy, &[]),
+                fq,
+                fq_stages,
+                ws,
             ));
             segments.push(Sensitivity { dy, dp: vec![] });
         }
@@ -911,15 +938,24 @@ impl MultiLinearization {
         ))
     }
 
-    /// Per segment, the node slopes and midpoint stages of the solution.
+    /// Per segment, the node slopes and stages of the solution.
     pub fn stages(&self) -> Vec<Stages> {
-        self.ev
-            .ws
-            .iter()
-            .map(|ws| Stages {
-                f_nodes: ws.f.clone(),
-                y: vec![ws.ymid.clone()],
-                f: vec![ws.fmid.clone()],
+        self.ev.ws.iter().map(S::stages).collect()
+    }
+
+    /// Per segment, `y''` at the nodes for the scheme's interpolant if it needs them (the
+    /// 6th-order scheme's quintic Hermite interpolant, [`crate::mirk6::quintic_hermite`]);
+    /// `None` for the 4th-order scheme (cubic Hermite).
+    pub fn second_derivatives<P: MultiSegmentProblem + ?Sized>(
+        &mut self,
+        problem: &P,
+    ) -> Option<Vec<Vec<f64>>> {
+        let sol = &self.sol;
+        (sol.segments.iter().enumerate())
+            .zip(self.ev.ws.iter_mut())
+            .map(|((seg, s), ws)| {
+                let at = AtGlobals::new(problem, seg, &sol.globals);
+                S::second_derivatives(&at, &s.x, &s.y, &[], ws)
             })
             .collect()
     }
@@ -1023,7 +1059,7 @@ fn solve_multi_persisting<P: MultiSegmentProblem + ?Sized>(
         }
         carried = match last {
             Some(f) => {
-                let mut ev = evaluate(problem, &sol).ok_or(BvpError::NonFinite)?;
+                let mut ev = evaluate::<Lobatto4, P>(problem, &sol).ok_or(BvpError::NonFinite)?;
                 Some(refresh(problem, &sol, &mut ev, f)?)
             }
             None => None,
@@ -1036,16 +1072,18 @@ fn solve_multi_persisting<P: MultiSegmentProblem + ?Sized>(
     })
 }
 
-/// Solve on the guess's meshes (no refinement; `max_residual` NaN) and linearize there: the
-/// re-solve of an error estimate on bisected meshes.
-pub fn solve_multi_fixed_mesh<P: MultiSegmentProblem + ?Sized>(
+/// Solve the scheme `S`'s equations on the guess's meshes (no refinement; `max_residual`
+/// NaN) and linearize there: the re-solve of an error estimate on bisected meshes, or the
+/// 6th-order finish ([`crate::solver::Mirk6`]) of a solution adapted with the 4th-order
+/// scheme.
+pub fn solve_multi_fixed_mesh<S: Scheme, P: MultiSegmentProblem + ?Sized>(
     problem: &P,
     guess: MultiSolution,
     opts: &SolverOptions,
-) -> Result<(MultiSolution, MultiLinearization), BvpError> {
+) -> Result<(MultiSolution, MultiLinearization<S>), BvpError> {
     check_shapes(problem, &guess)?;
     let mut sol = guess;
-    let (ev, iters, _) = newton(problem, &mut sol, opts, None, Persistence::Budget)?;
+    let (ev, iters, _) = newton::<S, P>(problem, &mut sol, opts, None, Persistence::Budget)?;
     sol.newton_iterations = iters;
     sol.max_residual = f64::NAN;
     let lin = MultiLinearization {
@@ -1403,6 +1441,7 @@ pub(crate) fn junction_globals(k: usize) -> Vec<Vec<usize>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::solver::Mirk6;
 
     /// `u'' = c u` (c > 0) on K unit segments [k, k+1], `u(0) = 1`, `u(K) = e^{−K√c}`: exact
     /// `u = e^{−√c s}`. Globals: the junction values `U_1 … U_{K−1}`; coupling: continuity of
@@ -1569,7 +1608,7 @@ mod tests {
         let nodes: Vec<usize> = sol.segments.iter().map(Solution::nodes).collect();
         assert!(nodes[0] >= *nodes.iter().max().unwrap(), "{nodes:?}");
         // 4th order: the bisected meshes' solution is ~16× more accurate.
-        let (fine, _) = solve_multi_fixed_mesh(&p, sol.bisected(), &opts).unwrap();
+        let (fine, _) = solve_multi_fixed_mesh::<Lobatto4, _>(&p, sol.bisected(), &opts).unwrap();
         let e2 = max_error(&fine, |s| p.exact(s));
         assert!(e2 < err / 8.0, "{err:e} → {e2:e}");
     }
@@ -1806,7 +1845,7 @@ mod tests {
         let at = |c: f64| solve_multi(&Piecewise::new(3, c), guess(3, |_| 30, 2), &opts).unwrap();
         let c = 4.0;
         let sol = at(c);
-        let mut lin = MultiLinearization::new(&Piecewise::new(3, c), &sol).unwrap();
+        let mut lin = MultiLinearization::<Lobatto4>::new(&Piecewise::new(3, c), &sol).unwrap();
         let t = lin
             .sensitivity(&Piecewise::new(3, c), &PiecewiseDc { k: 3, c })
             .unwrap();
@@ -1833,9 +1872,157 @@ mod tests {
             let p = Piecewise::new(k, 0.01);
             let sol = solve_multi(&p, guess(k, |_| 4, k - 1), &SolverOptions::default()).unwrap();
             assert!(max_error(&sol, |s| p.exact(s)) < 1e-6);
-            let mut ev = evaluate(&p, &sol).unwrap();
+            let mut ev = evaluate::<Lobatto4, _>(&p, &sol).unwrap();
             let fac = factor(&p, &sol, &mut ev).unwrap();
             assert_eq!(fac.reduced.dim(), k - 1);
+        }
+    }
+
+    /// Largest error of the node values and globals against the exact solution.
+    fn node_error(sol: &MultiSolution, exact: impl Fn(f64) -> f64) -> f64 {
+        sol.segments
+            .iter()
+            .flat_map(|s| (0..s.nodes()).map(move |i| (s.x[i], s.node(i)[0])))
+            .map(|(x, u)| (u - exact(x)).abs())
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn the_sixth_order_finish_converges_at_sixth_order() {
+        // MIRK6 on the meshes of a 4th-order solution and on their bisection: the node error
+        // falls ~64-fold (the 4th-order scheme's ~16-fold), with the globals' with it.
+        let p = Piecewise::new(3, 9.0);
+        let opts = SolverOptions {
+            tol: 1e-5,
+            ..SolverOptions::default()
+        };
+        let sol = solve_multi(&p, guess(3, |_| 8, 2), &opts).unwrap();
+        let exact = |s: f64| p.exact(s);
+        let e4 = node_error(&sol, exact);
+        let (s6, _) = solve_multi_fixed_mesh::<Mirk6, _>(&p, sol.clone(), &opts).unwrap();
+        let (f6, _) = solve_multi_fixed_mesh::<Mirk6, _>(&p, s6.bisected(), &opts).unwrap();
+        let (e6, f6e) = (node_error(&s6, exact), node_error(&f6, exact));
+        assert!(e6 < e4 / 10.0, "4th order {e4:e}, 6th {e6:e}");
+        let ratio = e6 / f6e;
+        assert!((40.0..100.0).contains(&ratio), "{e6:e} → {f6e:e}: {ratio}");
+        for (j, u) in f6.globals.iter().enumerate() {
+            assert!((u - exact(j as f64 + 1.0)).abs() <= 2.0 * f6e);
+        }
+    }
+
+    #[test]
+    fn sixth_order_sensitivities_are_the_exact_discrete_derivatives() {
+        // dZ/dc of the MIRK6 solution on fixed meshes against central differences of MIRK6
+        // solves on the same meshes (the discrete solution is smooth in c: differences of
+        // step 1e-5 agree with its exact derivative to ~1e-10).
+        let opts = SolverOptions {
+            tol: 1e-6,
+            ..SolverOptions::default()
+        };
+        let c = 4.0;
+        let base = solve_multi(&Piecewise::new(3, c), guess(3, |_| 10, 2), &opts).unwrap();
+        let at = |c: f64| {
+            solve_multi_fixed_mesh::<Mirk6, _>(&Piecewise::new(3, c), base.clone(), &opts).unwrap()
+        };
+        let (sol, mut lin) = at(c);
+        let t = lin
+            .sensitivity(&Piecewise::new(3, c), &PiecewiseDc { k: 3, c })
+            .unwrap();
+        let h = 1e-5;
+        let (up, down) = (at(c + h).0, at(c - h).0);
+        for j in 0..2 {
+            let fd = (up.globals[j] - down.globals[j]) / (2.0 * h);
+            assert!((t.globals[j] - fd).abs() < 1e-9, "{} vs {fd}", t.globals[j]);
+        }
+        for (seg, ds) in t.segments.iter().enumerate() {
+            for (i, d) in ds.dy.iter().enumerate() {
+                let fd = (up.segments[seg].y[i] - down.segments[seg].y[i]) / (2.0 * h);
+                assert!((d - fd).abs() < 1e-9, "segment {seg}, {i}: {d} vs {fd}");
+            }
+        }
+        // The stage derivatives: the quadrature of u over each segment (Boole's rule on the
+        // stages) differentiated two ways.
+        let (_, stages) = lin
+            .sensitivity_with_stages(&Piecewise::new(3, c), &PiecewiseDc { k: 3, c })
+            .unwrap();
+        let integral = |sol: &MultiSolution, st: &[Stages]| -> f64 {
+            let w = Mirk6::STAGES;
+            sol.segments
+                .iter()
+                .zip(st)
+                .map(|(s, st)| {
+                    (0..s.nodes() - 1)
+                        .map(|i| {
+                            let h = s.x[i + 1] - s.x[i];
+                            // ∫ u' = Σ h (w₀ f_i + w₁ f_{i+1} + Σ b_r F_r), first state's slope.
+                            h * (w.node_weights[0] * st.f_nodes[2 * i]
+                                + w.node_weights[1] * st.f_nodes[2 * i + 2]
+                                + (0..3)
+                                    .map(|r| w.stage_weights[r] * st.f[r][2 * i])
+                                    .sum::<f64>())
+                        })
+                        .sum::<f64>()
+                })
+                .sum()
+        };
+        let value = |c: f64| {
+            let (s, l) = at(c);
+            integral(&s, &l.stages())
+        };
+        let fd = (value(c + h) - value(c - h)) / (2.0 * h);
+        let exact = integral(&sol, &stages);
+        assert!((exact - fd).abs() < 1e-9, "{exact} vs {fd}");
+    }
+
+    #[test]
+    fn a_global_in_the_right_hand_side_is_found_at_sixth_order() {
+        // The eigenvalue problem (λ a global of both segments' right-hand sides): MIRK6 on
+        // the 4th-order meshes moves λ to π² within the 6th-order error, and dλ/dq of a
+        // datum in the right-hand side matches differences of MIRK6 solves.
+        let p = Eigen {
+            globals: [vec![0, 1], vec![0, 1]],
+        };
+        let segments = [(0.0, 0.5), (0.5, 1.0)]
+            .into_iter()
+            .map(|(a, b)| {
+                let x = uniform(a, b, 6);
+                let y = x
+                    .iter()
+                    .flat_map(|&s| [s * (1.0 - s) * 4.0, 4.0 - 8.0 * s])
+                    .collect();
+                Solution::guess(x, y, vec![], 2).unwrap()
+            })
+            .collect();
+        let opts = SolverOptions {
+            tol: 1e-5,
+            ..SolverOptions::default()
+        };
+        let sol = solve_multi(&p, MultiSolution::new(segments, vec![0.8, 8.0]), &opts).unwrap();
+        let pi = std::f64::consts::PI;
+        let (s6, lin6) = solve_multi_fixed_mesh::<Mirk6, _>(&p, sol.clone(), &opts).unwrap();
+        let (e4, e6) = (
+            (sol.globals[1] - pi * pi).abs(),
+            (s6.globals[1] - pi * pi).abs(),
+        );
+        assert!(e6 < e4 / 10.0, "λ error: 4th order {e4:e}, 6th {e6:e}");
+        // The globals' columns of the Newton matrix (∂F/∂λ through the right-hand side) are
+        // exercised by the factorization: the sensitivity to the normalization is exact.
+        let mut lin6 = lin6;
+        struct Normalization;
+        impl MultiSegmentDerivative for Normalization {
+            fn rhs_dq_batch(&self, _: usize, _: &[f64], _: &[f64], _: &[f64], _: &mut [f64]) {}
+            fn bc_left_dq(&self, _: usize, _: &[f64], _: &[f64], _: &mut [f64]) {}
+            fn bc_right_dq(&self, _: usize, _: &[f64], _: &[f64], _: &mut [f64]) {}
+            fn coupling_dq(&self, _: &Ends, _: &[f64], out: &mut [f64]) {
+                out[1] = -1.0;
+            }
+        }
+        let d = lin6.sensitivity(&p, &Normalization).unwrap();
+        assert!(d.globals[1].abs() < 1e-9, "dλ/dq = {}", d.globals[1]);
+        for (s, ds) in s6.segments.iter().zip(&d.segments) {
+            for (y, dy) in s.y.iter().zip(&ds.dy) {
+                assert!((dy - y / pi).abs() < 1e-9);
+            }
         }
     }
 }

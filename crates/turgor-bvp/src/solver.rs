@@ -6,12 +6,17 @@ use crate::collocation::{self, Workspace};
 use crate::error::BvpError;
 use crate::newton::{damped_newton, rescale_weights, NewtonSystem, Persistence};
 use crate::problem::{BvpProblem, DataDerivative};
-use crate::stages::{Linearized, Stages};
+use crate::stages::{Linearized, StageScheme, Stages};
 
-/// A discretization as Newton sees it: its residual and Newton matrix on a mesh, with the
-/// scratch they share.
-pub(crate) trait Scheme {
+/// A discretization of a two-point problem as Newton and the problems built on it (the
+/// multi-segment solver, [`crate::multiseg`]) see it: its residual and Newton matrix on a
+/// mesh, with the scratch they share, its stages and its derivatives with respect to data.
+/// Implemented by the two schemes, [`Lobatto4`] and [`Mirk6`].
+pub trait Scheme {
+    /// Scratch and evaluations at one point on one mesh.
     type Workspace: Default;
+    /// The scheme's stages and quadrature.
+    const STAGES: StageScheme;
     /// The residual in ABD row order; `false` if not finite.
     fn residual<P: BvpProblem + ?Sized>(
         problem: &P,
@@ -33,13 +38,87 @@ pub(crate) trait Scheme {
     fn recycle(_ws: &mut Self::Workspace, _a: AbdMatrix) {}
     /// `f` at the nodes, from the last residual.
     fn slopes(ws: &Self::Workspace) -> &[f64];
+    /// The abscissae and values of the interior stages of the last residual, one pair per
+    /// stage in the order of [`Stages`].
+    fn stage_points(ws: &Self::Workspace) -> Vec<(&[f64], &[f64])>;
+    /// The interval rows of `∂F/∂q` (ABD row order; the boundary rows and the parameter rows
+    /// of each block untouched) for a datum whose `∂f/∂q` is `fq` at the nodes and
+    /// `fq_stages[r]` at stage `r`; `ws` holds the residual at `(x, y, p)` (the stages'
+    /// Jacobians are evaluated if the Newton matrix was not assembled there).
+    #[allow(clippy::too_many_arguments)]
+    fn data_rows<P: BvpProblem + ?Sized>(
+        problem: &P,
+        x: &[f64],
+        y: &[f64],
+        p: &[f64],
+        ws: &mut Self::Workspace,
+        fq: &[f64],
+        fq_stages: &[Vec<f64>],
+        out: &mut [f64],
+    );
+    /// The node slopes and stages of the last residual.
+    fn stages(ws: &Self::Workspace) -> Stages;
+    /// The derivatives of the slopes and stages along a derivative `(dy, dp)` of the solution
+    /// for a datum whose direct forcing is `fq` (nodes) and `fq_stages` (stages), consumed;
+    /// `ws` from the Newton matrix at the point.
+    fn stage_derivatives(
+        x: &[f64],
+        shape: (usize, usize),
+        d: (&[f64], &[f64]),
+        fq: Vec<f64>,
+        fq_stages: Vec<Vec<f64>>,
+        ws: &Self::Workspace,
+    ) -> Stages;
+    /// For a scheme whose interpolant needs them (MIRK6's quintic one), `y''` at the nodes
+    /// of the solution `(x, y, p)` of the last residual; `None` for the cubic Hermite
+    /// interpolant of the 4th-order scheme.
+    fn second_derivatives<P: BvpProblem + ?Sized>(
+        problem: &P,
+        x: &[f64],
+        y: &[f64],
+        p: &[f64],
+        ws: &mut Self::Workspace,
+    ) -> Option<Vec<f64>>;
+}
+
+/// `∂F/∂q` of the scheme `S`'s equations with respect to one datum `q` (ABD row order), and
+/// the `∂f/∂q` it was built from at the nodes (node-major) and at the stages (one vector per
+/// stage, interval-major). `ws` holds the residual at `(x, y, p)`.
+pub(crate) fn data_terms<S: Scheme, P: BvpProblem + ?Sized, D: DataDerivative + ?Sized>(
+    problem: &P,
+    d: &D,
+    x: &[f64],
+    y: &[f64],
+    p: &[f64],
+    ws: &mut S::Workspace,
+) -> (Vec<f64>, Vec<f64>, Vec<Vec<f64>>) {
+    let (n, m) = (problem.n_states(), problem.n_states() + problem.n_params());
+    let na = problem.n_left();
+    let nodes = x.len();
+    let mut rows = vec![0.0; nodes * m];
+    d.bc_left_dq(&y[..n], p, &mut rows[..na]);
+    let mut fq = vec![0.0; nodes * n];
+    d.rhs_dq_batch(x, y, p, &mut fq);
+    let fq_stages: Vec<Vec<f64>> = S::stage_points(ws)
+        .into_iter()
+        .map(|(xs, ys)| {
+            let mut v = vec![0.0; xs.len() * n];
+            d.rhs_dq_batch(xs, ys, p, &mut v);
+            v
+        })
+        .collect();
+    S::data_rows(problem, x, y, p, ws, &fq, &fq_stages, &mut rows);
+    let off = na + (nodes - 1) * m;
+    d.bc_right_dq(&y[(nodes - 1) * n..], p, &mut rows[off..]);
+    (rows, fq, fq_stages)
 }
 
 /// The 3-stage Lobatto IIIA scheme ([`collocation`]).
-pub(crate) struct Lobatto4;
+pub struct Lobatto4;
 
 impl Scheme for Lobatto4 {
     type Workspace = Workspace;
+    const STAGES: StageScheme = crate::stages::LOBATTO4;
     fn residual<P: BvpProblem + ?Sized>(
         problem: &P,
         x: &[f64],
@@ -65,13 +144,71 @@ impl Scheme for Lobatto4 {
     fn slopes(ws: &Workspace) -> &[f64] {
         &ws.f
     }
+    fn stage_points(ws: &Workspace) -> Vec<(&[f64], &[f64])> {
+        vec![(&ws.xmid, &ws.ymid)]
+    }
+    fn data_rows<P: BvpProblem + ?Sized>(
+        problem: &P,
+        x: &[f64],
+        _y: &[f64],
+        p: &[f64],
+        ws: &mut Workspace,
+        fq: &[f64],
+        fq_stages: &[Vec<f64>],
+        out: &mut [f64],
+    ) {
+        let n = problem.n_states();
+        collocation::ensure_mid_jacobians(problem, p, ws);
+        collocation::interval_data_rows(
+            n,
+            n + problem.n_params(),
+            problem.n_left(),
+            x,
+            ws,
+            fq,
+            &fq_stages[0],
+            out,
+        );
+    }
+    fn stages(ws: &Workspace) -> Stages {
+        Stages {
+            f_nodes: ws.f.clone(),
+            y: vec![ws.ymid.clone()],
+            f: vec![ws.fmid.clone()],
+        }
+    }
+    fn stage_derivatives(
+        x: &[f64],
+        (n, k): (usize, usize),
+        (dy, dp): (&[f64], &[f64]),
+        fq: Vec<f64>,
+        mut fq_stages: Vec<Vec<f64>>,
+        ws: &Workspace,
+    ) -> Stages {
+        let terms = collocation::DataTerms {
+            rows: vec![],
+            at_nodes: fq,
+            at_midpoints: fq_stages.swap_remove(0),
+        };
+        collocation::stage_derivatives(x, n, k, dy, dp, &terms, ws)
+    }
+    fn second_derivatives<P: BvpProblem + ?Sized>(
+        _problem: &P,
+        _x: &[f64],
+        _y: &[f64],
+        _p: &[f64],
+        _ws: &mut Workspace,
+    ) -> Option<Vec<f64>> {
+        None
+    }
 }
 
 /// The 5-stage MIRK6 scheme ([`crate::mirk6`]).
-pub(crate) struct Mirk6;
+pub struct Mirk6;
 
 impl Scheme for Mirk6 {
     type Workspace = crate::mirk6::Workspace;
+    const STAGES: StageScheme = crate::stages::MIRK6;
     fn residual<P: BvpProblem + ?Sized>(
         problem: &P,
         x: &[f64],
@@ -93,6 +230,45 @@ impl Scheme for Mirk6 {
     }
     fn slopes(ws: &Self::Workspace) -> &[f64] {
         ws.slopes()
+    }
+    fn stage_points(ws: &Self::Workspace) -> Vec<(&[f64], &[f64])> {
+        ws.stage_points()
+    }
+    fn data_rows<P: BvpProblem + ?Sized>(
+        problem: &P,
+        x: &[f64],
+        y: &[f64],
+        p: &[f64],
+        ws: &mut Self::Workspace,
+        fq: &[f64],
+        fq_stages: &[Vec<f64>],
+        out: &mut [f64],
+    ) {
+        crate::mirk6::ensure_jacobians(problem, x, y, p, ws);
+        crate::mirk6::interval_data_rows(problem, x, ws, fq, fq_stages, out);
+    }
+    fn stages(ws: &Self::Workspace) -> Stages {
+        ws.stages().clone()
+    }
+    fn stage_derivatives(
+        x: &[f64],
+        shape: (usize, usize),
+        d: (&[f64], &[f64]),
+        fq: Vec<f64>,
+        fq_stages: Vec<Vec<f64>>,
+        ws: &Self::Workspace,
+    ) -> Stages {
+        crate::mirk6::tangent_stages(x, shape, d, fq, fq_stages, ws)
+    }
+    fn second_derivatives<P: BvpProblem + ?Sized>(
+        problem: &P,
+        x: &[f64],
+        y: &[f64],
+        p: &[f64],
+        ws: &mut Self::Workspace,
+    ) -> Option<Vec<f64>> {
+        crate::mirk6::ensure_jacobians(problem, x, y, p, ws);
+        Some(crate::mirk6::second_derivatives_of(problem, x, y, p, ws))
     }
 }
 

@@ -315,6 +315,11 @@ impl MultiSegmentProblem for ChainModel {
         }
     }
 
+    /// The rods' equations do not depend on the arclength explicitly.
+    fn rhs_ds(&self, _r: usize, _s: f64, _y: &[f64], _g: &[f64], out: &mut [f64]) {
+        out.fill(0.0);
+    }
+
     fn rhs_depends_on_globals(&self, _r: usize) -> bool {
         self.loads.gravity != 0.0
     }

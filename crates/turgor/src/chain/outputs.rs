@@ -2,11 +2,47 @@
 //! from a discrete solution and its stages; their exact derivatives along a sensitivity.
 
 use super::model::{ChainModel, WallGeometry, NX, NZ};
-use crate::equilibrium::interpolant_max;
+use crate::equilibrium::{interpolant_max, SolutionData};
 use serde::Serialize;
 use turgor_bvp::collocation::hermite;
-use turgor_bvp::multiseg::{MultiSensitivity, MultiSolution};
-use turgor_bvp::Stages;
+use turgor_bvp::mirk6::quintic_hermite;
+use turgor_bvp::multiseg::{
+    MultiLinearization, MultiSegmentProblem, MultiSensitivity, MultiSolution,
+};
+use turgor_bvp::solver::Scheme;
+use turgor_bvp::{Stages, LOBATTO4};
+
+/// Per rod, what the outputs of the discrete solution `lin` linearizes need besides its
+/// node values: the scheme, the stages, the quintic interpolant's second derivatives (6th
+/// order).
+pub(crate) fn solution_data<S: Scheme, P: MultiSegmentProblem + ?Sized>(
+    problem: &P,
+    lin: &mut MultiLinearization<S>,
+) -> Vec<SolutionData> {
+    let stages = lin.stages();
+    let second = lin.second_derivatives(problem);
+    stages
+        .into_iter()
+        .enumerate()
+        .map(|(r, stages)| SolutionData {
+            scheme: S::STAGES,
+            stages,
+            second: second.as_ref().map(|v| v[r].clone()),
+        })
+        .collect()
+}
+
+/// [`SolutionData`] of a 4th-order solution from its stages (cubic interpolant).
+pub(crate) fn lobatto_data(stages: Vec<Stages>) -> Vec<SolutionData> {
+    stages
+        .into_iter()
+        .map(|stages| SolutionData {
+            scheme: LOBATTO4,
+            stages,
+            second: None,
+        })
+        .collect()
+}
 
 /// One cell's outputs.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -63,27 +99,37 @@ pub(crate) struct Measures {
     pub reaction: [f64; 3],
 }
 
-/// `∫ z x' ds` over one rod by the collocation's quadrature (Simpson with the midpoint stage),
-/// and, given a derivative `(dy, d_stages)` of the solution, its derivative.
-fn rod_z_dx(sol: &turgor_bvp::Solution, st: &Stages, d: Option<(&[f64], &Stages)>) -> (f64, f64) {
+/// `∫ z x' ds` over one rod by its scheme's quadrature (Simpson with the midpoint stage at
+/// 4th order, Boole's rule on the three stages at 6th), and, given a derivative
+/// `(dy, d_stages)` of the solution, its derivative.
+fn rod_z_dx(
+    sol: &turgor_bvp::Solution,
+    data: &SolutionData,
+    d: Option<(&[f64], &Stages)>,
+) -> (f64, f64) {
     let n = sol.n;
+    let (w, st) = (&data.scheme, &data.stages);
     let term = |y: &[f64], f: &[f64], k: usize| y[k * n + 1] * f[k * n];
     let dterm = |y: &[f64], f: &[f64], dy: &[f64], df: &[f64], k: usize| {
         let a = k * n;
         dy[a + 1] * f[a] + y[a + 1] * df[a]
     };
+    let [w0, w1] = w.node_weights;
     let (mut v, mut dv) = (0.0, 0.0);
     for i in 0..sol.nodes() - 1 {
         let h = sol.x[i + 1] - sol.x[i];
-        v += h / 6.0
-            * (term(&sol.y, &sol.f, i)
-                + 4.0 * term(&st.y[0], &st.f[0], i)
-                + term(&sol.y, &sol.f, i + 1));
+        let stages: f64 = (w.stage_weights.iter().enumerate())
+            .map(|(r, b)| b * term(&st.y[r], &st.f[r], i))
+            .sum();
+        v += h * (w0 * term(&sol.y, &sol.f, i) + w1 * term(&sol.y, &sol.f, i + 1) + stages);
         if let Some((dy, ds)) = d {
-            dv += h / 6.0
-                * (dterm(&sol.y, &sol.f, dy, &ds.f_nodes, i)
-                    + 4.0 * dterm(&st.y[0], &st.f[0], &ds.y[0], &ds.f[0], i)
-                    + dterm(&sol.y, &sol.f, dy, &ds.f_nodes, i + 1));
+            let stages: f64 = (w.stage_weights.iter().enumerate())
+                .map(|(r, b)| b * dterm(&st.y[r], &st.f[r], &ds.y[r], &ds.f[r], i))
+                .sum();
+            dv += h
+                * (w0 * dterm(&sol.y, &sol.f, dy, &ds.f_nodes, i)
+                    + w1 * dterm(&sol.y, &sol.f, dy, &ds.f_nodes, i + 1)
+                    + stages);
         }
     }
     (v, dv)
@@ -99,13 +145,13 @@ fn segment_z_dx(p: [f64; 2], q: [f64; 2], dp: [f64; 2], dq: [f64; 2]) -> (f64, f
 /// The area of every cell, `A = −∮ z dx` counter-clockwise (bottom wall left to right, right
 /// lateral wall up, top wall right to left, left lateral wall down), and, along a
 /// sensitivity `d` with its stage derivatives, the areas' derivatives. On the rods the
-/// integral is the collocation's own quadrature of `z x'`, the one that integrates their
+/// integral is the scheme's own quadrature of `z x'`, the one that integrates their
 /// pressure loads `σ p (z', −x')`: the hydrostatic force on the walls of a discrete cell is
 /// exactly `ρ_c g` times this area.
 pub(crate) fn cell_areas(
     model: &ChainModel,
     sol: &MultiSolution,
-    stages: &[Stages],
+    data: &[SolutionData],
     d: Option<(&MultiSensitivity, &[Stages])>,
 ) -> (Vec<f64>, Vec<f64>) {
     let n = model.cells();
@@ -118,7 +164,7 @@ pub(crate) fn cell_areas(
         let rod = |r: usize| {
             rod_z_dx(
                 &sol.segments[r],
-                &stages[r],
+                &data[r],
                 d.map(|(s, st)| (&s.segments[r].dy[..], &st[r])),
             )
         };
@@ -154,19 +200,28 @@ fn wall_end(g: &[f64], dg: Option<&[f64]>, i: usize, sign: f64) -> ([f64; 2], [f
     (p, dp)
 }
 
-/// The largest strain `|α − 1|` of one rod on its cubic interpolant.
-fn rod_strain(model: &ChainModel, r: usize, sol: &turgor_bvp::Solution) -> f64 {
+/// The largest strain `|α − 1|` of one rod on its scheme's interpolant (cubic Hermite at
+/// 4th order, quintic at 6th).
+fn rod_strain(
+    model: &ChainModel,
+    r: usize,
+    sol: &turgor_bvp::Solution,
+    data: &SolutionData,
+) -> f64 {
     let rod = &model.rods[r].rod;
     let n = sol.n;
     let (mut v, mut d) = (vec![0.0; n], vec![0.0; n]);
     interpolant_max(sol.nodes() - 1, |i, t| {
-        hermite(&sol.x, &sol.y, &sol.f, n, i, t, &mut v, &mut d);
+        match &data.second {
+            Some(ypp) => quintic_hermite(&sol.x, &sol.y, &sol.f, ypp, n, i, t, &mut v),
+            None => hermite(&sol.x, &sol.y, &sol.f, n, i, t, &mut v, &mut d),
+        }
         (rod.point(v[2], [v[NX], v[NZ]]).alpha - 1.0).abs()
     })
 }
 
-/// The measures of a converged solution with its stages.
-pub(crate) fn measures(model: &ChainModel, sol: &MultiSolution, stages: &[Stages]) -> Measures {
+/// The measures of a converged solution with its stages (per rod, [`solution_data`]).
+pub(crate) fn measures(model: &ChainModel, sol: &MultiSolution, data: &[SolutionData]) -> Measures {
     let n = model.cells();
     let g = &sol.globals;
     let walls: Vec<[f64; 4]> = (0..=n)
@@ -175,14 +230,14 @@ pub(crate) fn measures(model: &ChainModel, sol: &MultiSolution, stages: &[Stages
             [w.c[0], w.c[1], w.phi, w.t]
         })
         .collect();
-    let (areas, _) = cell_areas(model, sol, stages, None);
+    let (areas, _) = cell_areas(model, sol, data, None);
     let cells = (1..=n)
         .map(|j| {
             let (a, b) = (walls[j - 1], walls[j]);
             let w = (b[0] - a[0]).hypot(b[1] - a[1]);
             let delta = a[2] - b[2];
-            let strain = rod_strain(model, 2 * (j - 1), &sol.segments[2 * (j - 1)])
-                .max(rod_strain(model, 2 * j - 1, &sol.segments[2 * j - 1]));
+            let strain = |r: usize| rod_strain(model, r, &sol.segments[r], &data[r]);
+            let strain = strain(2 * (j - 1)).max(strain(2 * j - 1));
             [w, areas[j - 1], 2.0 * (0.5 * delta).sin() / w, strain]
         })
         .collect();
@@ -258,6 +313,10 @@ pub struct ChainEquilibrium {
     pub nodes: usize,
     /// Validity warnings (large strain).
     pub warnings: Vec<String>,
+    /// Whether the outputs come from the 6th-order scheme (MIRK6; else the 4th-order
+    /// collocation), [`crate::SolveOptions::sixth_order`].
+    #[serde(skip)]
+    pub sixth_order: bool,
     #[serde(skip)]
     pub(crate) model: ChainModel,
     #[serde(skip)]
@@ -328,6 +387,7 @@ impl ChainEquilibrium {
             warnings,
             cells,
             walls,
+            sixth_order: false,
             model,
             solution,
         }

@@ -3,7 +3,9 @@
 //! exact derivatives of the outputs with respect to the loads.
 
 use super::model::{ChainDatum, ChainDerivative, ChainLoads, ChainModel, WallGeometry};
-use super::outputs::{cell_areas, measures, ChainEquilibrium, Measures};
+use super::outputs::{
+    cell_areas, lobatto_data, measures, solution_data, ChainEquilibrium, Measures,
+};
 use super::start::{chain_model, flaccid_chain};
 use super::{Chain, ChainLoad};
 use crate::closure::Natural;
@@ -14,6 +16,7 @@ use turgor_bvp::multiseg::{
     multi_continuation, solve_multi_fixed_mesh, solve_multi_linearized, MultiFamily,
     MultiLinearization, MultiSolution,
 };
+use turgor_bvp::solver::{Lobatto4, Mirk6, Scheme};
 use turgor_bvp::{BvpError, ContinuationError, ContinuationOptions, SolverOptions, StepScale};
 
 /// Continuation of the pressures `λ · profile` (other loads zero).
@@ -110,6 +113,57 @@ pub(super) fn solver_options(opts: &SolveOptions, cells: usize) -> SolverOptions
     }
 }
 
+/// The residual tolerance of the continuation paths is `max(tol, PATH_TOL)`: their states
+/// are the predictors of the next step, and only the state reported from must meet `tol`
+/// (a final solve, [`finish`], refines its meshes to it). The §V device's 4-cell chain at
+/// `tol` 1e-4: the path's meshes have 88–229 nodes instead of 328–520, 35 % less time.
+const PATH_TOL: f64 = 1e-3;
+
+/// The solver's options on a continuation path (tolerance `max(tol, PATH_TOL)`).
+fn path_solver(opts: &SolveOptions, cells: usize) -> SolverOptions {
+    let s = solver_options(opts, cells);
+    SolverOptions {
+        tol: s.tol.max(PATH_TOL),
+        ..s
+    }
+}
+
+/// The state `sol` of a continuation path at `model` (its linearization `lin`) solved to
+/// the tolerance `opts.tol` (its meshes refined; nothing to do if the path's tolerance is
+/// `tol`).
+fn finish(
+    model: &ChainModel,
+    sol: MultiSolution,
+    lin: MultiLinearization,
+    opts: &SolveOptions,
+    cells: usize,
+) -> Result<(MultiSolution, MultiLinearization), Error> {
+    if opts.tol >= PATH_TOL {
+        return Ok((sol, lin));
+    }
+    to_tol(model, sol, &lin, opts, cells)
+}
+
+/// [`finish`] for a path state `sol` (linearization `previous`) that needs the final solve.
+fn to_tol(
+    model: &ChainModel,
+    sol: MultiSolution,
+    previous: &MultiLinearization,
+    opts: &SolveOptions,
+    cells: usize,
+) -> Result<(MultiSolution, MultiLinearization), Error> {
+    solve_multi_linearized(model, sol, &solver_options(opts, cells), Some(previous)).map_err(
+        |cause| {
+            single_failure(
+                "pressure 𝒫",
+                cause,
+                "the final solve at --tol failed: a looser tolerance (--tol) or a larger node \
+             budget (--max-nodes)",
+            )
+        },
+    )
+}
+
 fn pressure_options(opts: &SolveOptions, cells: usize) -> ContinuationOptions {
     ContinuationOptions {
         // From the flaccid chain straight to 𝒫 = 1e-4 (lowered 100× if that step fails): a
@@ -125,7 +179,7 @@ fn pressure_options(opts: &SolveOptions, cells: usize) -> ContinuationOptions {
         min_step: 1e-4,
         max_newton_per_step: 12,
         max_path_defect: MAX_PATH_DEFECT,
-        solver: solver_options(opts, cells),
+        solver: path_solver(opts, cells),
     }
 }
 
@@ -137,7 +191,7 @@ fn load_options(opts: &SolveOptions, cells: usize) -> ContinuationOptions {
         min_step: 1e-5,
         max_newton_per_step: 12,
         max_path_defect: MAX_PATH_DEFECT,
-        solver: solver_options(opts, cells),
+        solver: path_solver(opts, cells),
     }
 }
 
@@ -229,14 +283,14 @@ fn flaccid(
     let arcs: Vec<f64> = stress_free.rods.iter().map(|r| r.rod.natural).collect();
     let target: Vec<f64> = base.rods.iter().map(|r| r.rod.natural).collect();
     let start_model = base.with_natural(&arcs);
-    let guess = flaccid_chain(chain, &start_model, 2 * opts.initial_nodes - 1)?;
-    let (sol, lin) = solve_multi_linearized(
-        &start_model,
-        guess,
-        &solver_options(opts, chain.len()),
-        None,
-    )
-    .map_err(fail)?;
+    // Every rod starts on the single cell's initial mesh (the meshes are refined on the
+    // path): 21 nodes instead of 41 saved a third of the §V device's 4-cell solve. (11 saved
+    // a little more, but the fold of a 2-cell chain's couple trace then failed to re-solve on
+    // its bisected meshes, Newton's corrections stalling at 2e-8.)
+    let guess = flaccid_chain(chain, &start_model, opts.initial_nodes)?;
+    let (sol, lin) =
+        solve_multi_linearized(&start_model, guess, &path_solver(opts, chain.len()), None)
+            .map_err(fail)?;
     if arcs == target {
         return Ok((sol, lin));
     }
@@ -264,13 +318,55 @@ fn flaccid(
     })
 }
 
-/// The reported equilibrium at a converged state of `model` (its linearization `lin`): the
-/// meshes bisected until the error estimate meets `opts.error_tol`.
+/// Whether a chain's outputs come from the 6th-order scheme: unless `opts` asks for the
+/// 4th-order one ([`crate::Order::Fourth`]). Unlike the single cell's [`crate::Order::Auto`]
+/// (4th order for `error_tol ≥ 3e-8`), chains take the 6th order at every tolerance: on
+/// `bench/chain/run`'s chains MIRK6 on the adapted meshes meets `error_tol` 1e-6 … 1e-10
+/// with one bisected re-solve, the 4th-order scheme needs one to three at 2–4× the nodes
+/// (the §V device's 4-cell chain at 1e-7: 840 nodes and an estimate of 8e-11 against 1672
+/// nodes and 1.6e-8).
+fn sixth_order(opts: &SolveOptions) -> bool {
+    opts.order != crate::Order::Fourth
+}
+
+/// The reported equilibrium at a converged state of `model` (its linearization `lin`), from
+/// the 6th-order scheme (MIRK6 on the adapted meshes, from the 4th-order solution) unless
+/// `opts` asks for the 4th-order one ([`sixth_order`]): the meshes bisected until the error
+/// estimate meets `opts.error_tol`.
 fn evaluate(
     chain: &Chain,
     model: &ChainModel,
     sol: &MultiSolution,
     lin: &MultiLinearization,
+    opts: &SolveOptions,
+) -> Result<ChainEquilibrium, Error> {
+    if sixth_order(opts) {
+        let sopts = solver_options(opts, chain.len());
+        let (s6, mut l6) =
+            solve_multi_fixed_mesh::<Mirk6, _>(model, sol.clone(), &sopts).map_err(|cause| {
+                single_failure(
+                    "pressure 𝒫",
+                    cause,
+                    "the 6th-order re-solve on the adapted meshes failed: tighten --tol, or use \
+                     the 4th-order outputs (--order 4)",
+                )
+            })?;
+        let coarse = measures(model, &s6, &solution_data(model, &mut l6));
+        estimate::<Mirk6>(chain, model, s6, coarse, opts)
+    } else {
+        let coarse = measures(model, sol, &lobatto_data(lin.stages()));
+        estimate::<Lobatto4>(chain, model, sol.clone(), coarse, opts)
+    }
+}
+
+/// The error estimate of the scheme `S`'s solution `coarse_sol` (its measures `coarse`):
+/// re-solves on bisected meshes until the estimate meets `opts.error_tol` (or the node budget
+/// is reached); the finest solution is reported.
+fn estimate<S: Scheme>(
+    chain: &Chain,
+    model: &ChainModel,
+    coarse_sol: MultiSolution,
+    mut coarse: Measures,
     opts: &SolveOptions,
 ) -> Result<ChainEquilibrium, Error> {
     let sopts = solver_options(opts, chain.len());
@@ -281,26 +377,28 @@ fn evaluate(
             "the re-solve on the bisected meshes for the error estimate failed: tighten --tol",
         )
     };
-    // 4th order: after k bisections the error falls 16^k-fold, and |Δ|/(16^k − 1) is
-    // Richardson's estimate of the finer solution's error; × 3 safety (k = 1: |Δ|/5).
-    let divisor = |k: i32| (16f64.powi(k) - 1.0) / 3.0;
-    let mut coarse: Measures = measures(model, sol, &lin.stages());
-    let mut current = sol.bisected();
+    // Order p: after k bisections the error falls (2^p)^k-fold, and |Δ|/((2^p)^k − 1) is
+    // Richardson's estimate of the finer solution's error; × 3 safety (k = 1: |Δ|/5 at 4th
+    // order, |Δ|/21 at 6th).
+    let fall = 2f64.powi(S::STAGES.order);
+    let divisor = |k: i32| (fall.powi(k) - 1.0) / 3.0;
+    let mut current = coarse_sol.bisected();
     let mut bisections = 1;
     let (fine_sol, fine, estimate) = loop {
-        let (fine_sol, fine_lin) = solve_multi_fixed_mesh(model, current, &sopts).map_err(fail)?;
-        let fine = measures(model, &fine_sol, &fine_lin.stages());
+        let (fine_sol, mut fine_lin) =
+            solve_multi_fixed_mesh::<S, _>(model, current, &sopts).map_err(fail)?;
+        let fine = measures(model, &fine_sol, &solution_data(model, &mut fine_lin));
         let estimate = coarse.distance(&fine) / divisor(bisections);
         if estimate <= opts.error_tol || 2 * fine_sol.nodes() > sopts.max_nodes {
             break (fine_sol, fine, estimate);
         }
-        // Bisect as often as the 16-fold fall per bisection says the tolerance needs (within
-        // the node budget), and compare with this solution: the levels in between are not
-        // solved (the §V device's 4-cell chain at error_tol 1e-8 needs two more bisections
-        // after the first; the middle one cost 30 % of its error estimate).
+        // Bisect as often as the fall per bisection says the tolerance needs (within the
+        // node budget), and compare with this solution: the levels in between are not solved
+        // (the §V device's 4-cell chain at error_tol 1e-8 and 4th order needs two more
+        // bisections after the first; the middle one cost 30 % of its error estimate).
         bisections = 1;
         let mut next = fine_sol.bisected();
-        while estimate / 16f64.powi(bisections) > opts.error_tol
+        while estimate / fall.powi(bisections) > opts.error_tol
             && 2 * next.nodes() <= sopts.max_nodes
         {
             next = next.bisected();
@@ -319,14 +417,16 @@ fn evaluate(
     if !all_finite || !admissible(model, &fine_sol) {
         return Err(fail(BvpError::NonFinite));
     }
-    Ok(ChainEquilibrium::new(
+    let mut eq = ChainEquilibrium::new(
         &fine,
         chain.mean_length(),
         chain.lateral_length(),
         estimate,
         model.clone(),
         fine_sol,
-    ))
+    );
+    eq.sixth_order = S::STAGES.order == 6;
+    Ok(eq)
 }
 
 /// The loads `(M, F_x, F_z, 𝒢, weights)` of `model` (model units).
@@ -423,6 +523,7 @@ pub(super) fn loaded_chain(
     if end_loads(&target).iter().any(|v| *v != 0.0) {
         (sol, lin) = apply_loads(&at, &target, &sol, Some(lin), opts)?;
     }
+    let (sol, lin) = finish(&target, sol, lin, opts, chain.len())?;
     Ok((target, sol, lin))
 }
 
@@ -497,9 +598,13 @@ pub fn sweep_chain(
         let target = with(&template, vec![p; n], end_loads(&template));
         let eq = if loaded {
             apply_loads(&at, &target, sol, None, opts)
+                .and_then(|(s, l)| finish(&target, s, l, opts, n))
                 .and_then(|(s, l)| evaluate(chain, &target, &s, &l, opts))
-        } else {
+        } else if opts.tol >= PATH_TOL {
             evaluate(chain, &at, sol, lin, opts)
+        } else {
+            to_tol(&at, sol.clone(), lin, opts, n)
+                .and_then(|(s, l)| evaluate(chain, &at, &s, &l, opts))
         };
         on_row(eq)
     };
@@ -548,9 +653,18 @@ impl ChainEquilibrium {
     /// state (one factorization of the reported solution's Newton matrix, one solve): for
     /// [`ChainDatum::Pressure`] all cells' pressures together (`dP_j/dq = 1`).
     pub fn sensitivity(&self, datum: ChainDatum) -> Result<ChainSensitivity, Error> {
+        if self.sixth_order {
+            self.sensitivity_of::<Mirk6>(datum)
+        } else {
+            self.sensitivity_of::<Lobatto4>(datum)
+        }
+    }
+
+    /// [`Self::sensitivity`] of the solution of the scheme `S` (the one it was solved with).
+    fn sensitivity_of<S: Scheme>(&self, datum: ChainDatum) -> Result<ChainSensitivity, Error> {
         let model = &self.model;
         let sol = &self.solution;
-        let mut lin = MultiLinearization::new(model, sol)
+        let mut lin = MultiLinearization::<S>::new(model, sol)
             .map_err(|cause| single_failure("sensitivity", cause, "the state is singular"))?;
         let direction = match datum {
             ChainDatum::Pressure => vec![1.0; model.cells()],
@@ -561,11 +675,11 @@ impl ChainEquilibrium {
             datum,
             direction,
         };
-        let stages = lin.stages();
+        let data = solution_data(model, &mut lin);
         let (ds, dstages) = lin
             .sensitivity_with_stages(model, &d)
             .map_err(|cause| single_failure("sensitivity", cause, "the state is singular"))?;
-        let (_, rates) = cell_areas(model, sol, &stages, Some((&ds, &dstages)));
+        let (_, rates) = cell_areas(model, sol, &data, Some((&ds, &dstages)));
         let n = model.cells();
         Ok(ChainSensitivity {
             rotation: -ds.globals[4 * n + 2],

@@ -29,7 +29,7 @@
 
 use std::ops::ControlFlow;
 
-use super::outputs::measures;
+use super::outputs::{lobatto_data, measures};
 use super::solve::{admissible, loaded_chain, solver_options, CoupleFamily};
 use super::{Chain, ChainEquilibrium, ChainLoad};
 use crate::error::{ConvergenceError, Error, InputError};
@@ -194,7 +194,11 @@ impl Assembly<'_> {
             })
         };
         let model = self.family.problem(pt.lambda);
-        let coarse = measures(&model, &pt.solution, &multi_stages(&model, &pt.solution));
+        let coarse = measures(
+            &model,
+            &pt.solution,
+            &lobatto_data(multi_stages(&model, &pt.solution)),
+        );
         let meshes = (pt.solution.segments.iter())
             .map(|s| s.bisected_mesh())
             .collect();
@@ -208,7 +212,7 @@ impl Assembly<'_> {
         )
         .map_err(fail)?;
         let fine_model = self.family.problem(lambda);
-        let fine = measures(&fine_model, &fine_sol, &stages);
+        let fine = measures(&fine_model, &fine_sol, &lobatto_data(stages));
         let all_finite = (fine.cells.iter().chain(&fine.walls).flatten())
             .chain(&fine.reaction)
             .all(|v| v.is_finite());
