@@ -104,7 +104,7 @@ pub(crate) fn damped_newton<S: NewtonSystem>(
         let mut step = Vec::new();
         sys.correction(f, &mut step);
         let norm = sys.norm(&step);
-        if norm.is_finite() && chord(sys, f, step, norm, tol)? {
+        if norm.is_finite() && chord(sys, f, step, norm, tol, false)? {
             return Ok((1, None));
         }
     }
@@ -165,7 +165,7 @@ pub(crate) fn damped_newton<S: NewtonSystem>(
                         // this factorization while they keep contracting that fast; a chord
                         // step costs a residual and a solve instead of a new Jacobian and LU.
                         let step = std::mem::take(&mut simp);
-                        if chord(sys, &f, step, ns, tol)? {
+                        if chord(sys, &f, step, ns, tol, true)? {
                             return Ok((it + 1, Some(f)));
                         }
                     } else if lambda == 1.0 && nrm <= NOISE_CEILING * tol {
@@ -210,15 +210,17 @@ pub(crate) fn damped_newton<S: NewtonSystem>(
 }
 
 /// Simplified-Newton steps with the factorization `f`, starting by applying `step` (of norm
-/// `norm`) to the iterate, whose residual is evaluated. Returns `Ok(true)` when converged (the
-/// iterate and its residual at the converged point), `Ok(false)` when the contraction slowed
-/// down (the iterate the last one whose correction contracted, its residual evaluated).
+/// `norm`) to the iterate, whose residual is evaluated. `fresh`: `f` was made at the iterate
+/// before `step` (a full Newton step). Returns `Ok(true)` when converged (the iterate and its
+/// residual at the converged point), `Ok(false)` when the contraction slowed down (the iterate
+/// the last one whose correction contracted, its residual evaluated).
 fn chord<S: NewtonSystem>(
     sys: &mut S,
     f: &S::Factor,
     mut step: Vec<f64>,
     mut norm: f64,
     tol: f64,
+    fresh: bool,
 ) -> Result<bool, BvpError> {
     let mut next = Vec::with_capacity(step.len());
     loop {
@@ -244,13 +246,24 @@ fn chord<S: NewtonSystem>(
             return Ok(true);
         }
         if !(ns.is_finite() && ns <= CHORD_CONTRACTION * norm) {
-            if ns.is_finite()
-                && ns < norm
-                && norm <= NOISE_CEILING * tol
-                && ns <= NOISE_CEILING * tol
-            {
+            let small = norm <= NOISE_CEILING * tol && ns <= NOISE_CEILING * tol;
+            if ns.is_finite() && small && ns < norm {
                 // Stalled at the noise floor (see [`damped_newton`]): converged as far as the
                 // linear solve allows.
+                return Ok(true);
+            }
+            if ns.is_finite() && small && fresh {
+                // With a Newton matrix made a few fast-contracting steps back (a full step from
+                // its iterate contracted tenfold), a correction this small that grows is noise
+                // too (a quadratically converging one would be far below the tolerance):
+                // the corrections there are random, and the point kept is the one with the
+                // smaller (a 1000-cell chain's stall at its noise of ~1e-9 cost a
+                // factorization per solve). With an older matrix (a continuation's previous
+                // step's) the iteration may merely contract slowly, and Newton takes over.
+                sys.restore(1);
+                if !sys.residual() {
+                    return Err(BvpError::NonFinite);
+                }
                 return Ok(true);
             }
             if !(ns.is_finite() && ns < norm) {
