@@ -195,6 +195,11 @@ pub struct MultiSolution {
     pub max_residual: f64,
     /// Newton iterations of the last solve.
     pub newton_iterations: usize,
+    /// Where the last solve's Newton iteration stopped at the round-off noise of the linear
+    /// solve above its tolerance (a long chain's: 1e-8 – 1e-7 at 1000 cells), that noise (the
+    /// corrections' weighted max-norm there): the uncertainty of the solution beyond its
+    /// discretization error. 0 when it converged below the tolerance; NaN if not solved.
+    pub noise: f64,
 }
 
 impl MultiSolution {
@@ -205,6 +210,7 @@ impl MultiSolution {
             globals,
             max_residual: f64::NAN,
             newton_iterations: 0,
+            noise: f64::NAN,
         }
     }
 
@@ -798,8 +804,9 @@ fn newton<S: Scheme, P: MultiSegmentProblem + ?Sized>(
         ev,
         saved: [None, None],
     };
-    let (iters, last) = damped_newton(&mut sys, opts, reuse, persistence)?;
+    let (iters, noise, last) = damped_newton(&mut sys, opts, reuse, persistence)?;
     let System { sol, ev, .. } = sys;
+    sol.noise = noise;
     for (s, ws) in sol.segments.iter_mut().zip(&ev.ws) {
         s.f.copy_from_slice(S::slopes(ws));
     }

@@ -387,6 +387,7 @@ impl<'a, F: MultiFamily> Augmented<'a, F> {
             globals: aug.globals[..self.ng].to_vec(),
             max_residual: aug.max_residual,
             newton_iterations: aug.newton_iterations,
+            noise: aug.noise,
         };
         (lambda, sol)
     }

@@ -87,15 +87,17 @@ pub(crate) enum Persistence {
 
 /// Damped Newton from the system's current iterate (module documentation), first trying
 /// chord steps on `reuse` (a factorization of a nearby problem in the same unknowns). On
-/// success the iterate is the converged one, its residual evaluated; returns the iterations
-/// and the last factorization made (at the iterate before the last correction; `None` if the
-/// chord steps on `reuse` converged).
+/// success the iterate is the converged one, its residual evaluated; returns the iterations,
+/// the noise level where the iteration stopped at its noise floor above the tolerance (the
+/// corrections' weighted max-norm there: the uncertainty of the iterate; 0 when it converged
+/// below the tolerance) and the last factorization made (at the iterate before the last
+/// correction; `None` if the chord steps on `reuse` converged).
 pub(crate) fn damped_newton<S: NewtonSystem>(
     sys: &mut S,
     opts: &SolverOptions,
     reuse: Option<&S::Factor>,
     persistence: Persistence,
-) -> Result<(usize, Option<S::Factor>), BvpError> {
+) -> Result<(usize, f64, Option<S::Factor>), BvpError> {
     if !sys.residual() {
         return Err(BvpError::NonFinite);
     }
@@ -104,8 +106,10 @@ pub(crate) fn damped_newton<S: NewtonSystem>(
         let mut step = Vec::new();
         sys.correction(f, &mut step);
         let norm = sys.norm(&step);
-        if norm.is_finite() && chord(sys, f, step, norm, tol, false)? {
-            return Ok((1, None));
+        if norm.is_finite() {
+            if let Some(last) = chord(sys, f, step, norm, tol, false)? {
+                return Ok((1, last, None));
+            }
         }
     }
     let mut last = f64::INFINITY;
@@ -135,7 +139,7 @@ pub(crate) fn damped_newton<S: NewtonSystem>(
             if !sys.residual() {
                 return Err(BvpError::NonFinite);
             }
-            return Ok((it + 1, Some(f)));
+            return Ok((it + 1, 0.0, Some(f)));
         }
         // Damped step with the natural monotonicity test (Deuflhard): accept λ when the
         // simplified Newton correction at the trial point shrinks enough.
@@ -158,15 +162,15 @@ pub(crate) fn damped_newton<S: NewtonSystem>(
                                 return Err(BvpError::NonFinite);
                             }
                         }
-                        return Ok((it + 1, Some(f)));
+                        return Ok((it + 1, 0.0, Some(f)));
                     }
                     if lambda == 1.0 && ns <= CHORD_CONTRACTION * nrm {
                         // Fast contraction: continue with simplified-Newton (chord) steps on
                         // this factorization while they keep contracting that fast; a chord
                         // step costs a residual and a solve instead of a new Jacobian and LU.
                         let step = std::mem::take(&mut simp);
-                        if chord(sys, &f, step, ns, tol, true)? {
-                            return Ok((it + 1, Some(f)));
+                        if let Some(last) = chord(sys, &f, step, ns, tol, true)? {
+                            return Ok((it + 1, last, Some(f)));
                         }
                     } else if lambda == 1.0 && nrm <= NOISE_CEILING * tol {
                         // A full step with the Newton matrix of this very iterate contracts
@@ -175,7 +179,7 @@ pub(crate) fn damped_newton<S: NewtonSystem>(
                         // 1e-9 in the weighted norm for a chain of a hundred cells, whose
                         // positions accumulate along it). The iterate after it is as accurate
                         // as this Newton matrix can make it.
-                        return Ok((it + 1, Some(f)));
+                        return Ok((it + 1, nrm.max(ns), Some(f)));
                     }
                     break;
                 }
@@ -191,7 +195,7 @@ pub(crate) fn damped_newton<S: NewtonSystem>(
                 if !sys.residual() {
                     return Err(BvpError::NonFinite);
                 }
-                return Ok((it + 1, Some(f)));
+                return Ok((it + 1, nrm, Some(f)));
             }
             lambda *= 0.5;
             if lambda < 1.0 / 256.0 {
@@ -211,9 +215,10 @@ pub(crate) fn damped_newton<S: NewtonSystem>(
 
 /// Simplified-Newton steps with the factorization `f`, starting by applying `step` (of norm
 /// `norm`) to the iterate, whose residual is evaluated. `fresh`: `f` was made at the iterate
-/// before `step` (a full Newton step). Returns `Ok(true)` when converged (the iterate and its
-/// residual at the converged point), `Ok(false)` when the contraction slowed down (the iterate
-/// the last one whose correction contracted, its residual evaluated).
+/// before `step` (a full Newton step). Returns `Ok(Some(noise))` when converged (the iterate
+/// and its residual at the converged point; `noise` as [`damped_newton`]'s), `Ok(None)` when
+/// the contraction slowed down (the iterate the last one whose correction contracted, its
+/// residual evaluated).
 fn chord<S: NewtonSystem>(
     sys: &mut S,
     f: &S::Factor,
@@ -221,7 +226,7 @@ fn chord<S: NewtonSystem>(
     mut norm: f64,
     tol: f64,
     fresh: bool,
-) -> Result<bool, BvpError> {
+) -> Result<Option<f64>, BvpError> {
     let mut next = Vec::with_capacity(step.len());
     loop {
         sys.save(1);
@@ -243,14 +248,14 @@ fn chord<S: NewtonSystem>(
                     return Err(BvpError::NonFinite);
                 }
             }
-            return Ok(true);
+            return Ok(Some(0.0));
         }
         if !(ns.is_finite() && ns <= CHORD_CONTRACTION * norm) {
             let small = norm <= NOISE_CEILING * tol && ns <= NOISE_CEILING * tol;
             if ns.is_finite() && small && ns < norm {
                 // Stalled at the noise floor (see [`damped_newton`]): converged as far as the
                 // linear solve allows.
-                return Ok(true);
+                return Ok(Some(norm));
             }
             if ns.is_finite() && small && fresh {
                 // With a Newton matrix made a few fast-contracting steps back (a full step from
@@ -264,7 +269,7 @@ fn chord<S: NewtonSystem>(
                 if !sys.residual() {
                     return Err(BvpError::NonFinite);
                 }
-                return Ok(true);
+                return Ok(Some(ns.max(norm)));
             }
             if !(ns.is_finite() && ns < norm) {
                 // Not even monotone: back to the last point, and its residual.
@@ -273,7 +278,7 @@ fn chord<S: NewtonSystem>(
                     return Err(BvpError::NonFinite);
                 }
             }
-            return Ok(false);
+            return Ok(None);
         }
         std::mem::swap(&mut step, &mut next);
         norm = ns;

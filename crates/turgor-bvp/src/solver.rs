@@ -544,7 +544,7 @@ fn newton_generic<S: Scheme, P: BvpProblem + ?Sized>(
         res: vec![0.0; size],
         saved: Default::default(),
     };
-    let (iters, _) = damped_newton(&mut sys, opts, reuse, Persistence::Budget)?;
+    let (iters, _, _) = damped_newton(&mut sys, opts, reuse, Persistence::Budget)?;
     let OneSegment { sol, ws, res, .. } = sys;
     sol.f.copy_from_slice(S::slopes(&ws));
     Ok((ws, res, iters))

@@ -382,15 +382,24 @@ fn estimate<S: Scheme>(
     // order, |Δ|/21 at 6th).
     let fall = 2f64.powi(S::STAGES.order);
     let divisor = |k: i32| (fall.powi(k) - 1.0) / 3.0;
+    // Round-off: a long chain's Newton iterations stop at the noise of its linear solve
+    // (`MultiSolution::noise`: 1e-8 – 1e-7 in the weighted norm at 1000 cells, and the
+    // symmetric chain's rotation, exactly 0, comes out that large), which bisection does not
+    // reduce. The estimate covers it (× 3, as the discretization part); bisecting goes on only
+    // for the discretization part.
+    let noise_of = |s: &MultiSolution| 3.0 * if s.noise.is_finite() { s.noise } else { 0.0 };
+    let mut noise = noise_of(&coarse_sol);
     let mut current = coarse_sol.bisected();
     let mut bisections = 1;
-    let (fine_sol, fine, estimate) = loop {
+    let (fine_sol, fine, estimate, discretization) = loop {
         let (fine_sol, mut fine_lin) =
             solve_multi_fixed_mesh::<S, _>(model, current, &sopts).map_err(fail)?;
         let fine = measures(model, &fine_sol, &solution_data(model, &mut fine_lin));
-        let estimate = coarse.distance(&fine) / divisor(bisections);
-        if estimate <= opts.error_tol || 2 * fine_sol.nodes() > sopts.max_nodes {
-            break (fine_sol, fine, estimate);
+        let richardson = coarse.distance(&fine) / divisor(bisections);
+        noise = noise.max(noise_of(&fine_sol));
+        let estimate = richardson.max(noise);
+        if richardson <= opts.error_tol || 2 * fine_sol.nodes() > sopts.max_nodes {
+            break (fine_sol, fine, estimate, richardson);
         }
         // Bisect as often as the fall per bisection says the tolerance needs (within the
         // node budget), and compare with this solution: the levels in between are not solved
@@ -398,7 +407,7 @@ fn estimate<S: Scheme>(
         // bisections after the first; the middle one cost 30 % of its error estimate).
         bisections = 1;
         let mut next = fine_sol.bisected();
-        while estimate / fall.powi(bisections) > opts.error_tol
+        while richardson / fall.powi(bisections) > opts.error_tol
             && 2 * next.nodes() <= sopts.max_nodes
         {
             next = next.bisected();
@@ -426,6 +435,14 @@ fn estimate<S: Scheme>(
         fine_sol,
     );
     eq.sixth_order = S::STAGES.order == 6;
+    if estimate > opts.error_tol && discretization <= opts.error_tol {
+        eq.warnings.push(format!(
+            "the solve's round-off noise ({noise:.1e}, the error estimate) is above error_tol \
+             {:.1e}: double precision cannot meet it for this chain (a long chain's linear \
+             solve amplifies rounding)",
+            opts.error_tol
+        ));
+    }
     Ok(eq)
 }
 
