@@ -489,13 +489,6 @@ fn write_sweep(
 
 pub fn run_chain(args: ChainArgs) -> Result<(), CliError> {
     let opts = args.solver.options()?;
-    if opts.order == turgor::solve::Order::Sixth {
-        return Err(InputError::Config(
-            "--order 6: chains are solved at 4th order (Lobatto IIIA) only; use --order 4 or auto"
-                .into(),
-        )
-        .into());
-    }
     let job = job(&args)?;
     let sweeping = job.sweep.is_some();
     let format = args

@@ -285,7 +285,8 @@ fn run_chain_trace(args: TraceArgs) -> Result<(), CliError> {
     let mut opts = args.solver.options()?;
     if opts.order == turgor::solve::Order::Sixth {
         return Err(InputError::Config(
-            "--order 6: chains are solved at 4th order (Lobatto IIIA) only; use --order 4 or auto"
+            "--order 6: chain traces are solved at 4th order (Lobatto IIIA) only; use --order 4 or \
+             auto"
                 .into(),
         )
         .into());

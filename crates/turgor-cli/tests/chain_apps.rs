@@ -74,8 +74,11 @@ fn chain_applications_reject_bad_input() {
             vec!["actuator", "--cells", "4", "--fit", "x.csv"],
             "--fit with --cells",
         ),
-        // Chains are 4th order only: asking for 6th is an error, not ignored.
-        (vec!["chain", "--order", "6"], "--order 6"),
+        // Chain traces are 4th order only: asking for 6th is an error, not ignored.
+        (
+            vec!["trace", "--vary", "moment", "--cells", "2", "--order", "6"],
+            "--order 6",
+        ),
     ] {
         let out = turgor(&args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");

@@ -120,3 +120,21 @@ fn bad_chain_input_exits_2_naming_the_parameter() {
         assert!(o.stdout.is_empty());
     }
 }
+
+#[test]
+fn chain_order_selects_the_scheme_of_the_outputs() {
+    // 6th order (the default) and 4th order agree within their estimates.
+    let at = |order: &str| {
+        json(&turgor(&[
+            "chain", "--cells", "2", "--moment", "1e-3", "--format", "json", "--order", order,
+        ]))
+    };
+    let (six, four) = (at("6"), at("4"));
+    let est = six["error_estimate"].as_f64().unwrap() + four["error_estimate"].as_f64().unwrap();
+    let (b6, b4) = (
+        six["rotation"].as_f64().unwrap(),
+        four["rotation"].as_f64().unwrap(),
+    );
+    assert!((b6 - b4).abs() <= est, "{b6} vs {b4}, estimates {est:e}");
+    assert_eq!(at("auto")["rotation"], six["rotation"]);
+}

@@ -277,3 +277,53 @@ fn mirror_symmetry() {
     }
     assert!(a.rotation.abs() < 1e-12 && a.tip_z_hat.abs() < 1e-12);
 }
+
+/// Every output of a chain against a reference: the largest difference in the error
+/// estimate's measure (relative widths, areas and lengths, absolute angles and curvatures).
+fn distance(a: &ChainEquilibrium, b: &ChainEquilibrium) -> f64 {
+    let mut d = (a.rotation - b.rotation).abs();
+    for (x, y) in a.cells.iter().zip(&b.cells) {
+        d = d
+            .max(rel(x.w_hat, y.w_hat))
+            .max(rel(x.area_hat, y.area_hat))
+            .max((x.kappa_hat - y.kappa_hat).abs())
+            .max((x.strain_max - y.strain_max).abs());
+    }
+    for (x, y) in a.walls.iter().zip(&b.walls) {
+        d = d.max((x.phi - y.phi).abs()).max(rel(x.t_hat, y.t_hat));
+    }
+    d
+}
+
+#[test]
+fn sixth_order_outputs_are_within_their_estimate_and_agree_with_fourth_order() {
+    // The §V device's 2-cell chain at 8 kPa (single walls): the default (6th-order) outputs
+    // at error_tol 1e-8 and the 4th-order ones both lie within their estimates of a tight
+    // 6th-order solve (error_tol 1e-12), and the 6th order's estimate is the smaller.
+    let device = turgor::paper::actuator_cell(0.8e6);
+    let chain = Chain::uniform(&device, 2, SharedWalls::Single, Natural::Flaccid).unwrap();
+    let load = ChainLoad::uniform(2, 8e3);
+    let at = |order, error_tol| {
+        let opts = SolveOptions {
+            order,
+            error_tol,
+            ..SolveOptions::default()
+        };
+        solve_chain(&chain, &load, &opts).unwrap()
+    };
+    let reference = at(turgor::Order::Auto, 1e-12);
+    assert!(reference.sixth_order && reference.error_estimate <= 1e-12);
+    let sixth = at(turgor::Order::Auto, 1e-8);
+    let fourth = at(turgor::Order::Fourth, 1e-8);
+    assert!(sixth.sixth_order && !fourth.sixth_order);
+    for (what, eq) in [("6th", &sixth), ("4th", &fourth)] {
+        let err = distance(eq, &reference);
+        assert!(
+            err <= eq.error_estimate + 1e-12,
+            "{what} order: error {err:e} above its estimate {:e}",
+            eq.error_estimate
+        );
+        assert!(eq.error_estimate <= 1e-8, "{what}: {:e}", eq.error_estimate);
+    }
+    assert!(sixth.error_estimate < fourth.error_estimate);
+}

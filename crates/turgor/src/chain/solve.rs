@@ -320,11 +320,10 @@ fn flaccid(
 
 /// Whether a chain's outputs come from the 6th-order scheme: unless `opts` asks for the
 /// 4th-order one ([`crate::Order::Fourth`]). Unlike the single cell's [`crate::Order::Auto`]
-/// (4th order for `error_tol ≥ 3e-8`), chains take the 6th order at every tolerance: on
-/// `bench/chain/run`'s chains MIRK6 on the adapted meshes meets `error_tol` 1e-6 … 1e-10
-/// with one bisected re-solve, the 4th-order scheme needs one to three at 2–4× the nodes
-/// (the §V device's 4-cell chain at 1e-7: 840 nodes and an estimate of 8e-11 against 1672
-/// nodes and 1.6e-8).
+/// (4th order for `error_tol ≥ 3e-8`), chains take the 6th order at every tolerance: the §V
+/// device's 4-cell chain at 8 kPa, MIRK6 on the adapted meshes and one bisected re-solve (888
+/// nodes), has an estimate of 1.1e-10 at every `error_tol` from 1e-6 to 1e-9, where the
+/// 4th-order scheme needs 888, 1768 and 3528 nodes for 2.0e-7, 1.3e-8 and 8.2e-10.
 fn sixth_order(opts: &SolveOptions) -> bool {
     opts.order != crate::Order::Fourth
 }
