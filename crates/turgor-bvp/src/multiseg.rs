@@ -1703,11 +1703,8 @@ mod tests {
         }
     }
 
-    #[test]
-    fn a_global_in_the_right_hand_side_is_found() {
-        let p = Eigen {
-            globals: [vec![0, 1], vec![0, 1]],
-        };
+    /// A guess for [`Eigen`]: a parabola on two segments of 6 nodes.
+    fn eigen_guess() -> MultiSolution {
         let segments = [(0.0, 0.5), (0.5, 1.0)]
             .into_iter()
             .map(|(a, b)| {
@@ -1719,17 +1716,30 @@ mod tests {
                 Solution::guess(x, y, vec![], 2).unwrap()
             })
             .collect();
+        MultiSolution::new(segments, vec![0.8, 8.0])
+    }
+
+    /// `∂/∂q` of [`Eigen`] with the normalization `u'(0) = π + q` (a datum in a coupling row).
+    struct Normalization;
+    impl MultiSegmentDerivative for Normalization {
+        fn rhs_dq_batch(&self, _: usize, _: &[f64], _: &[f64], _: &[f64], _: &mut [f64]) {}
+        fn bc_left_dq(&self, _: usize, _: &[f64], _: &[f64], _: &mut [f64]) {}
+        fn bc_right_dq(&self, _: usize, _: &[f64], _: &[f64], _: &mut [f64]) {}
+        fn coupling_dq(&self, _: &Ends, _: &[f64], out: &mut [f64]) {
+            out[1] = -1.0;
+        }
+    }
+
+    #[test]
+    fn a_global_in_the_right_hand_side_is_found() {
+        let p = Eigen {
+            globals: [vec![0, 1], vec![0, 1]],
+        };
         let opts = SolverOptions {
             tol: 1e-9,
             ..SolverOptions::default()
         };
-        let (sol, mut lin) = solve_multi_linearized(
-            &p,
-            MultiSolution::new(segments, vec![0.8, 8.0]),
-            &opts,
-            None,
-        )
-        .unwrap();
+        let (sol, mut lin) = solve_multi_linearized(&p, eigen_guess(), &opts, None).unwrap();
         let pi = std::f64::consts::PI;
         assert!(
             (sol.globals[1] - pi * pi).abs() < 1e-8,
@@ -1745,15 +1755,6 @@ mod tests {
 
         // Sensitivity to the normalization u'(0) = π + q: u scales by (π + q)/π, λ does not
         // move (a datum in a coupling row).
-        struct Normalization;
-        impl MultiSegmentDerivative for Normalization {
-            fn rhs_dq_batch(&self, _: usize, _: &[f64], _: &[f64], _: &[f64], _: &mut [f64]) {}
-            fn bc_left_dq(&self, _: usize, _: &[f64], _: &[f64], _: &mut [f64]) {}
-            fn bc_right_dq(&self, _: usize, _: &[f64], _: &[f64], _: &mut [f64]) {}
-            fn coupling_dq(&self, _: &Ends, _: &[f64], out: &mut [f64]) {
-                out[1] = -1.0;
-            }
-        }
         let d = lin.sensitivity(&p, &Normalization).unwrap();
         assert!(d.globals[1].abs() < 1e-9, "dλ/dq = {}", d.globals[1]);
         assert!(
@@ -1989,22 +1990,11 @@ mod tests {
         let p = Eigen {
             globals: [vec![0, 1], vec![0, 1]],
         };
-        let segments = [(0.0, 0.5), (0.5, 1.0)]
-            .into_iter()
-            .map(|(a, b)| {
-                let x = uniform(a, b, 6);
-                let y = x
-                    .iter()
-                    .flat_map(|&s| [s * (1.0 - s) * 4.0, 4.0 - 8.0 * s])
-                    .collect();
-                Solution::guess(x, y, vec![], 2).unwrap()
-            })
-            .collect();
         let opts = SolverOptions {
             tol: 1e-5,
             ..SolverOptions::default()
         };
-        let sol = solve_multi(&p, MultiSolution::new(segments, vec![0.8, 8.0]), &opts).unwrap();
+        let sol = solve_multi(&p, eigen_guess(), &opts).unwrap();
         let pi = std::f64::consts::PI;
         let (s6, lin6) = solve_multi_fixed_mesh::<Mirk6, _>(&p, sol.clone(), &opts).unwrap();
         let (e4, e6) = (
@@ -2015,15 +2005,6 @@ mod tests {
         // The globals' columns of the Newton matrix (∂F/∂λ through the right-hand side) are
         // exercised by the factorization: the sensitivity to the normalization is exact.
         let mut lin6 = lin6;
-        struct Normalization;
-        impl MultiSegmentDerivative for Normalization {
-            fn rhs_dq_batch(&self, _: usize, _: &[f64], _: &[f64], _: &[f64], _: &mut [f64]) {}
-            fn bc_left_dq(&self, _: usize, _: &[f64], _: &[f64], _: &mut [f64]) {}
-            fn bc_right_dq(&self, _: usize, _: &[f64], _: &[f64], _: &mut [f64]) {}
-            fn coupling_dq(&self, _: &Ends, _: &[f64], out: &mut [f64]) {
-                out[1] = -1.0;
-            }
-        }
         let d = lin6.sensitivity(&p, &Normalization).unwrap();
         assert!(d.globals[1].abs() < 1e-9, "dλ/dq = {}", d.globals[1]);
         for (s, ds) in s6.segments.iter().zip(&d.segments) {
