@@ -1,13 +1,13 @@
 //! `turgor.Chain`: chains of cells (docs/model.md §8) from Python.
 
-use crate::{input_err, to_py_err, PyCell, SIGNAL_CHECK};
+use crate::{input_err, options, to_py_err, PyCell, SIGNAL_CHECK};
 use numpy::IntoPyArray;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use turgor::chain::config::{load_chain_config, Repeat};
 use turgor::chain::{Chain, ChainCell, ChainEquilibrium, ChainLoad, Gravity, SharedWalls};
-use turgor::{Error, Natural, SolveOptions};
+use turgor::{Error, Natural};
 
 fn parse_shared(s: &str) -> PyResult<SharedWalls> {
     s.parse().map_err(input_err)
@@ -131,8 +131,9 @@ impl PyChain {
     /// Solve one state: `pressure` (every cell's, or a list per cell; Pa), end `couple`
     /// (N·m per m) and `force` (N per m) at wall N, gravity `g` (m/s²) on contents of
     /// `content_density` and walls of `wall_density` (kg/m³). Returns a dict of the
-    /// `turgor chain` JSON keys (`cells` and `walls` as dicts of arrays). GIL released.
-    #[pyo3(signature = (pressure, couple = 0.0, force = (0.0, 0.0), *, g = 0.0, content_density = 0.0, wall_density = 0.0, tol = 1e-4, max_nodes = 20_000, error_tol = 1e-9))]
+    /// `turgor chain` JSON keys (`cells` and `walls` as dicts of arrays). `order`: 4 for the
+    /// 4th-order outputs, 6 or None (default) for MIRK6's. GIL released.
+    #[pyo3(signature = (pressure, couple = 0.0, force = (0.0, 0.0), *, g = 0.0, content_density = 0.0, wall_density = 0.0, tol = 1e-4, max_nodes = 20_000, error_tol = 1e-9, order = None))]
     #[allow(clippy::too_many_arguments)]
     fn solve<'py>(
         &self,
@@ -146,6 +147,7 @@ impl PyChain {
         tol: f64,
         max_nodes: usize,
         error_tol: f64,
+        order: Option<u8>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let n = self.chain.len();
         let pressures: Vec<f64> = match pressure.extract::<f64>() {
@@ -162,7 +164,7 @@ impl PyChain {
                 wall_density,
             },
         };
-        let opts = options(tol, max_nodes, error_tol)?;
+        let opts = options(tol, max_nodes, error_tol, order)?;
         let chain = &self.chain;
         let eq = py
             .detach(|| turgor::chain::solve_chain(chain, &load, &opts))
@@ -174,7 +176,7 @@ impl PyChain {
     /// continuation path, with the same end loads and gravity at each (keywords as `solve`).
     /// Returns a dict of arrays over the states (per-cell outputs as (states × N) arrays) and
     /// a `status` list. GIL released; Ctrl-C raises KeyboardInterrupt between states.
-    #[pyo3(signature = (pressures, couple = 0.0, force = (0.0, 0.0), *, g = 0.0, content_density = 0.0, wall_density = 0.0, tol = 1e-4, max_nodes = 20_000, error_tol = 1e-9))]
+    #[pyo3(signature = (pressures, couple = 0.0, force = (0.0, 0.0), *, g = 0.0, content_density = 0.0, wall_density = 0.0, tol = 1e-4, max_nodes = 20_000, error_tol = 1e-9, order = None))]
     #[allow(clippy::too_many_arguments)]
     fn sweep<'py>(
         &self,
@@ -188,6 +190,7 @@ impl PyChain {
         tol: f64,
         max_nodes: usize,
         error_tol: f64,
+        order: Option<u8>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let n = self.chain.len();
         let load = ChainLoad {
@@ -200,7 +203,7 @@ impl PyChain {
                 wall_density,
             },
         };
-        let opts = options(tol, max_nodes, error_tol)?;
+        let opts = options(tol, max_nodes, error_tol, order)?;
         let chain = &self.chain;
         let mut signal: Option<PyErr> = None;
         let mut checked = std::time::Instant::now();
@@ -231,17 +234,6 @@ impl PyChain {
     fn __repr__(&self) -> String {
         format!("Chain({} cells)", self.chain.len())
     }
-}
-
-fn options(tol: f64, max_nodes: usize, error_tol: f64) -> PyResult<SolveOptions> {
-    let o = SolveOptions {
-        tol,
-        max_nodes,
-        error_tol,
-        ..SolveOptions::default()
-    };
-    o.validate().map_err(input_err)?;
-    Ok(o)
 }
 
 /// The keys of [`scalar_values`].

@@ -45,6 +45,19 @@ def test_chain_sweep_arrays():
     assert abs(s["w_hat"][1, 0] - eq.w_hat) < 1e-8
 
 
+def test_chain_order_selects_the_scheme():
+    # MIRK6 (the default, order=6 or None) and the 4th-order outputs agree within their
+    # estimates; another order is an error naming it.
+    cell = turgor.Cell.symmetric(0.5, 1e-4, np.pi / 4)
+    chain = turgor.Chain(cell, 2, shared_walls="single")
+    six, four = chain.solve(0.1, couple=5e-4), chain.solve(0.1, couple=5e-4, order=4)
+    assert chain.solve(0.1, couple=5e-4, order=6)["rotation"] == six["rotation"]
+    assert abs(six["rotation"] - four["rotation"]) <= six["error_estimate"] + four["error_estimate"]
+    assert six["error_estimate"] < four["error_estimate"]
+    with pytest.raises(ValueError, match="order"):
+        chain.solve(0.1, order=5)
+
+
 def test_chain_errors_name_the_parameter():
     cell = turgor.Cell.symmetric(0.5, 1e-4, np.pi / 4)
     with pytest.raises(ValueError, match="cells"):

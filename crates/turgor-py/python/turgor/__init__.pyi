@@ -226,8 +226,10 @@ class Chain:
         tol: float = 1e-4,
         max_nodes: int = 20_000,
         error_tol: float = 1e-9,
+        order: int | None = None,
     ) -> dict[str, Any]:
-        """One state: the `turgor chain` JSON keys (`cells`, `walls` as dicts of arrays)."""
+        """One state: the `turgor chain` JSON keys (`cells`, `walls` as dicts of arrays);
+        `order` 4 for the 4th-order outputs, 6 or None for MIRK6's (the default)."""
     def sweep(
         self,
         pressures: Sequence[float],
@@ -240,6 +242,7 @@ class Chain:
         tol: float = 1e-4,
         max_nodes: int = 20_000,
         error_tol: float = 1e-9,
+        order: int | None = None,
     ) -> dict[str, Any]:
         """Uniform pressures along one path: arrays over states ((states × N) per cell)."""
 
