@@ -113,6 +113,13 @@ pub trait MultiSegmentProblem {
     /// height may be zero while its length is large) may replace them by a common scale.
     fn scales(&self, _sol: &MultiSolution, _segments: &mut [Vec<f64>], _globals: &mut [f64]) {}
 
+    /// The weights of every segment's states and of the globals in the inner product of a
+    /// continuation through folds ([`crate::multiseg_arc`]), arriving as ones (the default:
+    /// the plain sum of squares). The inner product parametrizes the branch by arclength; a
+    /// problem whose unknowns differ in what they say about the state (positions measured
+    /// from a neighbour rather than from a fixed origin) may weigh them.
+    fn arclength_weights(&self, _states: &mut [Vec<f64>], _globals: &mut [f64]) {}
+
     /// The coupling rows (`n_globals` of them) at the segments' end values and all globals.
     fn coupling(&self, ends: &Ends, g: &[f64], out: &mut [f64]);
     /// Their Jacobian, as sparse entries added to `jac`.

@@ -94,6 +94,10 @@ impl<'a, F: MultiFamily> MultiFamilyArc<'a, F> {
             lambda_weight,
         }
     }
+    /// The inner product of the path at the family's `problem`.
+    fn metric(&self, problem: &F::Problem) -> Metric {
+        Metric::of(problem, self.lambda_weight)
+    }
 }
 
 type MultiState = ArcState<MultiSolution, MultiSensitivity, MultiWork>;
@@ -105,6 +109,37 @@ pub type MultiBranch = Branch<MultiSolution, MultiSensitivity>;
 /// The error of a multi-segment trace.
 pub type MultiArclengthError = ArclengthError<MultiSolution, MultiSensitivity>;
 
+/// The inner product of the continuation (module documentation): the weights of every
+/// segment's states, of the globals and of `λ` — ones and `w_λ` unless the problem weighs
+/// its unknowns ([`MultiSegmentProblem::arclength_weights`]).
+#[derive(Debug, Clone)]
+struct Metric {
+    states: Vec<Vec<f64>>,
+    globals: Vec<f64>,
+    lambda: f64,
+}
+
+impl Metric {
+    fn of<P: MultiSegmentProblem + ?Sized>(problem: &P, lambda_weight: f64) -> Self {
+        let mut states: Vec<Vec<f64>> = (0..problem.n_segments())
+            .map(|seg| vec![1.0; problem.n_states(seg)])
+            .collect();
+        let mut globals = vec![1.0; problem.n_globals()];
+        problem.arclength_weights(&mut states, &mut globals);
+        Self {
+            states,
+            globals,
+            lambda: lambda_weight,
+        }
+    }
+    /// `Σ_c w_c u_c v_c` over segment `seg`'s states.
+    fn states_product(&self, seg: usize, u: &[f64], v: &[f64]) -> f64 {
+        (self.states[seg].iter().zip(u).zip(v))
+            .map(|((w, a), b)| w * a * b)
+            .sum()
+    }
+}
+
 /// The previous point of a step and its unit tangent: what the augmented problem refers to.
 struct Base<'a> {
     sol: &'a MultiSolution,
@@ -112,18 +147,18 @@ struct Base<'a> {
     df: &'a [Vec<f64>],
     lambda: f64,
     dl: f64,
-    lambda_weight: f64,
+    metric: Metric,
 }
 
 impl<'a> Base<'a> {
-    fn new(pt: &'a MultiState, lambda_weight: f64) -> Self {
+    fn new(pt: &'a MultiState, metric: Metric) -> Self {
         Self {
             sol: &pt.state,
             t: &pt.tangent,
             df: &pt.work.df,
             lambda: pt.lambda,
             dl: pt.dlambda,
-            lambda_weight,
+            metric,
         }
     }
     fn length(&self, seg: usize) -> f64 {
@@ -141,9 +176,10 @@ impl<'a> Base<'a> {
     /// `Σ_j (g_j − g₀_j) ġ₀_j + w_λ (λ − λ₀) λ̇₀`.
     fn globals_term(&self, g: &[f64], lambda: f64) -> f64 {
         let globals: f64 = (g.iter().zip(&self.sol.globals).zip(&self.t.globals))
-            .map(|((g, g0), d)| (g - g0) * d)
+            .zip(&self.metric.globals)
+            .map(|(((g, g0), d), w)| w * (g - g0) * d)
             .sum();
-        globals + self.lambda_weight * (lambda - self.lambda) * self.dl
+        globals + self.metric.lambda * (lambda - self.lambda) * self.dl
     }
     /// The pseudo-arclength `⟨Z − Z₀, Ż₀⟩` of a solution `(sol, λ)` of the family's problem.
     fn projection(&self, sol: &MultiSolution, lambda: f64) -> f64 {
@@ -151,9 +187,13 @@ impl<'a> Base<'a> {
         for (seg, s) in sol.segments.iter().enumerate() {
             let n = s.n;
             let (mut y0, mut t0) = (vec![0.0; n], vec![0.0; n]);
+            let mut d = vec![0.0; n];
             total += mean_product(&s.x, n, &s.y, &s.f, |x, y, scratch| {
                 self.at(seg, x, &mut y0, &mut t0, scratch);
-                (0..n).map(|c| (y[c] - y0[c]) * t0[c]).sum()
+                for c in 0..n {
+                    d[c] = y[c] - y0[c];
+                }
+                self.metric.states_product(seg, &d, &t0)
             });
         }
         total
@@ -176,13 +216,18 @@ impl RawTangent {
         lambda: f64,
         state: MultiSolution,
         lin: Option<MultiLinearization>,
-        lambda_weight: f64,
+        metric: &Metric,
         sign: f64,
     ) -> Result<MultiState, BvpError> {
-        let mut sq: f64 = self.dg.iter().map(|a| a * a).sum();
-        sq += lambda_weight * self.dl * self.dl;
-        for (s, (dy, df)) in state.segments.iter().zip(self.dy.iter().zip(&self.df)) {
-            sq += mean_product(&s.x, s.n, dy, df, |_, v, _| v.iter().map(|a| a * a).sum());
+        let mut sq: f64 = (self.dg.iter().zip(&metric.globals))
+            .map(|(a, w)| w * a * a)
+            .sum();
+        sq += metric.lambda * self.dl * self.dl;
+        let segments = state.segments.iter().zip(self.dy.iter().zip(&self.df));
+        for (seg, (s, (dy, df))) in segments.enumerate() {
+            sq += mean_product(&s.x, s.n, dy, df, |_, v, _| {
+                metric.states_product(seg, v, v)
+            });
         }
         let norm = sq.sqrt();
         if !(norm.is_finite() && norm > 0.0) {
@@ -310,7 +355,7 @@ impl<'a, F: MultiFamily> Augmented<'a, F> {
             let nodes = sol.nodes();
             let mut y = vec![0.0; nodes * n1];
             let mut mid = vec![0.0; n];
-            let sq = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>();
+            let sq = |v: &[f64]| b.metric.states_product(seg, v, v);
             let mut xi = 0.0;
             for i in 0..nodes {
                 for c in 0..n {
@@ -412,7 +457,7 @@ impl<'a, F: MultiFamily> Augmented<'a, F> {
         };
         let (lambda, state) = self.family_solution(aug);
         let lin = keep_lin.then_some(lin);
-        raw.into_point(lambda, state, lin, self.base.lambda_weight, 1.0)
+        raw.into_point(lambda, state, lin, &self.base.metric, 1.0)
     }
 }
 
@@ -442,7 +487,8 @@ impl<F: MultiFamily> MultiSegmentProblem for Augmented<'_, F> {
         for (j, &sj) in s.iter().enumerate() {
             f[j * n1..j * n1 + n].copy_from_slice(&fo[j * n..(j + 1) * n]);
             self.base.at(seg, sj, &mut y0, &mut t0, &mut scratch);
-            f[j * n1 + n] = (0..n).map(|c| (yo[j * n + c] - y0[c]) * t0[c]).sum();
+            let w = &self.base.metric.states[seg];
+            f[j * n1 + n] = (0..n).map(|c| w[c] * (yo[j * n + c] - y0[c]) * t0[c]).sum();
         }
     }
     fn rhs_jacobian_batch(&self, seg: usize, s: &[f64], y: &[f64], g: &[f64], dfdy: &mut [f64]) {
@@ -461,7 +507,10 @@ impl<F: MultiFamily> MultiSegmentProblem for Augmented<'_, F> {
                 a[r * n1..r * n1 + n].copy_from_slice(src);
             }
             self.base.at(seg, sj, &mut y0, &mut t0, &mut scratch);
-            a[n * n1..n * n1 + n].copy_from_slice(&t0);
+            let w = &self.base.metric.states[seg];
+            for c in 0..n {
+                a[n * n1 + c] = w[c] * t0[c];
+            }
         }
     }
     fn rhs_globals_batch(&self, seg: usize, s: &[f64], y: &[f64], g: &[f64], dfdg: &mut [f64]) {
@@ -574,10 +623,11 @@ impl<F: MultiFamily> MultiSegmentProblem for Augmented<'_, F> {
         for (seg, &n) in self.states.iter().enumerate() {
             jac.end(ng, seg, End::Right, n, 1.0 / self.base.length(seg));
         }
-        for (j, &d) in self.base.t.globals.iter().enumerate() {
-            jac.global(ng, j, d);
+        let w = &self.base.metric.globals;
+        for (j, (&d, w)) in self.base.t.globals.iter().zip(w).enumerate() {
+            jac.global(ng, j, w * d);
         }
-        jac.global(ng, ng, self.base.lambda_weight * self.base.dl);
+        jac.global(ng, ng, self.base.metric.lambda * self.base.dl);
     }
 }
 
@@ -615,7 +665,7 @@ impl<F: MultiFamily> MultiFamilyArc<'_, F> {
             dg: sens.globals,
             dl: 1.0,
         };
-        raw.into_point(lambda, sol, None, self.lambda_weight, sign)
+        raw.into_point(lambda, sol, None, &self.metric(&problem), sign)
     }
 }
 
@@ -642,7 +692,8 @@ impl<F: MultiFamily> ArcPath for MultiFamilyArc<'_, F> {
         ds: f64,
         opts: &SolverOptions,
     ) -> Result<MultiState, BvpError> {
-        let aug = Augmented::new(self.family, Base::new(from, self.lambda_weight), ds);
+        let metric = self.metric(&self.family.problem(from.lambda));
+        let aug = Augmented::new(self.family, Base::new(from, metric), ds);
         let guess = aug.predictor()?;
         let (sol, lin) = solve_multi_linearized(&aug, guess, opts, from.work.lin.as_ref())?;
         aug.point(sol, lin, true)
@@ -669,7 +720,7 @@ impl<F: MultiFamily> ArcPath for MultiFamilyArc<'_, F> {
         }
         let problem = self.family.problem(lambda);
         let (sol, lin) = solve_multi_linearized(&problem, guess, opts, None)?;
-        let ds = Base::new(from, self.lambda_weight).projection(&sol, lambda);
+        let ds = Base::new(from, self.metric(&problem)).projection(&sol, lambda);
         let pt = self.fixed_lambda_point(lambda, sol, lin, from.dlambda)?;
         Ok((pt, ds))
     }
@@ -830,13 +881,14 @@ pub fn multi_resolve_on_mesh<F: MultiFamily>(
             out
         })
         .collect();
+    let metric = Metric::of(&problem, lambda_weight);
     let base = || Base {
         sol,
         t,
         df: &df,
         lambda: point.lambda,
         dl,
-        lambda_weight,
+        metric: metric.clone(),
     };
     // The augmented solution at `Δσ = ds` on `meshes` and its unit tangent's `λ̇`.
     let solve_at =
@@ -1068,7 +1120,11 @@ mod tests {
         let start = path
             .start(1.0, split_start(&breaks), 1.0, &opts.solver)
             .unwrap();
-        let aug = Augmented::new(&family, Base::new(&start, 1.0), 0.1);
+        let aug = Augmented::new(
+            &family,
+            Base::new(&start, Metric::of(&family.problem(start.lambda), 1.0)),
+            0.1,
+        );
         let guess = aug.predictor().unwrap();
         let (sol, _) = solve_multi_linearized(&aug, guess, &opts.solver, None).unwrap();
         let (worst, at) = check_multi_jacobians(&aug, &sol);

@@ -3,9 +3,18 @@
 //!
 //! * **Segments**: the `2N` surface walls, rod `2(j−1)` the top wall of cell `j`, rod
 //!   `2(j−1) + 1` its bottom wall; each the rod of [`crate::rod`] over its whole reference
-//!   length, mapped to `s ∈ [0, 1]`, with states `[x, z, θ, m, n_x, n_z]`.
+//!   length, mapped to `s ∈ [0, 1]`, with states `[x, z, θ, m, n_x, n_z]`, its position
+//!   `(x, z)` measured from its cell's left wall's centre `c_{j−1}`.
 //! * **Globals**: four per lateral wall, `4i … 4i + 3`: the clamp's reaction `[R_x, R_z, C]`
-//!   and the length `t₀` for wall 0, `[c_x, c_z, φ, t]` for the others.
+//!   and the length `t₀` for wall 0, `[Δc_x, Δc_z, φ, t]` for the others, `Δc_i = c_i − c_{i−1}`
+//!   the wall's centre from the previous wall's (`c_0 = 0`; the positions along the chain are
+//!   their sums, [`wall_centres`]).
+//!
+//! Every unknown is thus local to its cell: no equation sees an absolute position. (With
+//! absolute positions, `|x|` grows to `N w` along the chain and is held to `1e-16 N w`; the
+//! long chain amplifies that rounding — a uniform 1000-cell chain's tip rotation, exactly 0 by
+//! symmetry, came out 1e-8 – 1e-7, above its error estimate, and Newton's corrections
+//! stalled there, above the tolerance.)
 //! * **Coupling rows**: four per lateral wall, `4i … 4i + 3`: its force balance (x, z), its
 //!   moment balance about its centre and its Hooke law.
 //!
@@ -19,6 +28,19 @@ use std::f64::consts::{FRAC_PI_2, PI};
 use turgor_bvp::multiseg::{
     CouplingJacobian, End, Ends, MultiSegmentDerivative, MultiSegmentProblem, MultiSolution,
 };
+
+/// The weight, relative to the positions', of a chain's other unknowns (angles, moments,
+/// forces, lengths) in the arclength of a trace through folds ([`turgor_bvp::multiseg_arc`]).
+/// With positions measured locally the plain sum of squares weighs a cell's shape no more
+/// than its moments and forces, and couple traces of uniform chains through their folds —
+/// where the cells fold nearly together — lost their way on the bisected meshes: of 32
+/// traces (N = 2, 3; double and single shared walls; Θ = π/2, 3π/8; 𝒫 = 1e-6, 3e-6, 1e-5,
+/// 1e-4; to the first fold) 25 completed with every weight 1, all 32 with the positions
+/// weighted 100× (others 1, but the N = 4 trace at 𝒫 = 1e-4 then ran out of its 400 points
+/// before its fold), and all 32 with the others at 1/100, whose N = 1, 4, 6 traces reached
+/// their folds in 6–194 points (with absolute positions and weights 1: 6–255, and none for
+/// N = 6 at 𝒫 = 1e-4 within 400).
+pub const ARCLENGTH_OTHER_WEIGHT: f64 = 0.01;
 
 /// States per rod: `[x, z, θ, m, n_x, n_z]`.
 pub const ROD_STATES: usize = 6;
@@ -80,12 +102,13 @@ pub struct ChainModel {
     globals: Vec<[usize; 8]>,
 }
 
-/// The geometry of one lateral wall: centre, tilt, length, and the derivatives of its end
-/// points and of its direction with respect to its globals `[c_x, c_z, φ, t]` (zero for the
-/// clamped wall 0's reactions).
+/// The geometry of one lateral wall: its centre from the previous wall's centre, tilt,
+/// length, and the derivatives of its end points and of its direction with respect to its
+/// globals `[Δc_x, Δc_z, φ, t]` (zero for the clamped wall 0's reactions).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct WallGeometry {
-    pub c: [f64; 2],
+    /// `Δc_i = c_i − c_{i−1}` (zero for wall 0).
+    pub dc: [f64; 2],
     pub phi: f64,
     pub t: f64,
     /// `d = (−sin φ, cos φ)`.
@@ -99,14 +122,14 @@ pub(crate) struct WallGeometry {
 impl WallGeometry {
     /// Wall `i` from its four globals.
     pub(crate) fn of(i: usize, g: &[f64]) -> Self {
-        let (c, phi, t) = if i == 0 {
+        let (dc, phi, t) = if i == 0 {
             ([0.0, 0.0], 0.0, g[3])
         } else {
             ([g[0], g[1]], g[2], g[3])
         };
         let (sp, cp) = phi.sin_cos();
         Self {
-            c,
+            dc,
             phi,
             t,
             d: [-sp, cp],
@@ -115,21 +138,30 @@ impl WallGeometry {
         }
     }
 
-    /// The top (`sign = +1`) or bottom (`−1`) end, `c ± (t/2) d`.
-    pub(crate) fn end(&self, sign: f64) -> [f64; 2] {
+    /// The top (`sign = +1`) or bottom (`−1`) end from the wall's centre, `± (t/2) d`.
+    pub(crate) fn arm(&self, sign: f64) -> [f64; 2] {
         [
-            self.c[0] + sign * 0.5 * self.t * self.d[0],
-            self.c[1] + sign * 0.5 * self.t * self.d[1],
+            sign * 0.5 * self.t * self.d[0],
+            sign * 0.5 * self.t * self.d[1],
         ]
     }
 
-    /// `∂(end)/∂[c_x, c_z, φ, t]` (columns), for the top or bottom end.
-    fn end_rates(&self, sign: f64) -> [[f64; 4]; 2] {
+    /// The top or bottom end from the previous wall's centre, `Δc ± (t/2) d`.
+    pub(crate) fn end_from_previous(&self, sign: f64) -> [f64; 2] {
+        let a = self.arm(sign);
+        [self.dc[0] + a[0], self.dc[1] + a[1]]
+    }
+
+    /// `∂/∂[Δc_x, Δc_z, φ, t]` (columns) of the top or bottom end measured from this wall's
+    /// centre ([`Self::arm`], `from_previous` false) or from the previous wall's
+    /// ([`Self::end_from_previous`]).
+    fn end_rates(&self, sign: f64, from_previous: bool) -> [[f64; 4]; 2] {
         let h = 0.5 * sign;
+        let c = if from_previous { 1.0 } else { 0.0 };
         // ∂d/∂φ = (−cos φ, −sin φ) = −e
         let mut r = [
-            [1.0, 0.0, -h * self.t * self.e[0], h * self.d[0]],
-            [0.0, 1.0, -h * self.t * self.e[1], h * self.d[1]],
+            [c, 0.0, -h * self.t * self.e[0], h * self.d[0]],
+            [0.0, c, -h * self.t * self.e[1], h * self.d[1]],
         ];
         if self.clamped {
             for row in &mut r {
@@ -145,6 +177,20 @@ impl WallGeometry {
     fn psi(&self) -> f64 {
         FRAC_PI_2 + self.phi
     }
+}
+
+/// The centres `c_i` of the walls `0 … N` of the solution with globals `g` (the sums of the
+/// `Δc`).
+pub(crate) fn wall_centres(g: &[f64]) -> Vec<[f64; 2]> {
+    let walls = g.len() / 4;
+    let mut c = [0.0f64; 2];
+    let mut out = Vec::with_capacity(walls);
+    out.push(c);
+    for i in 1..walls {
+        c = [c[0] + g[4 * i], c[1] + g[4 * i + 1]];
+        out.push(c);
+    }
+    out
 }
 
 fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
@@ -213,27 +259,32 @@ impl ChainModel {
         )
     }
 
-    /// The height of the rod's cell centre (the mean of its walls' centres).
+    /// The height of the rod's cell centre (the mean of its walls' centres) above the cell's
+    /// left wall's centre (the origin of the rod's positions): `Δc_z/2` of its right wall.
     fn centre_height(&self, r: usize, g: &[f64]) -> f64 {
-        let (a, b) = self.rod_walls(r, g);
-        0.5 * (a.c[1] + b.c[1])
+        let (_, b) = self.rod_walls(r, g);
+        0.5 * b.dc[1]
     }
 
-    /// The clamp targets of rod `r` at its left (`left`) or right end: `(position, θ)`, and
-    /// their derivatives with respect to the rod's local globals.
+    /// The clamp targets of rod `r` at its left (`left`) or right end: `(position from the
+    /// left wall's centre, θ)`, and their derivatives with respect to the rod's local globals.
     fn clamp(&self, r: usize, g: &[f64], left: bool) -> ([f64; 3], [[f64; 8]; 3]) {
         let (_, top) = Self::cell_of(r);
         let (wa, wb) = self.rod_walls(r, g);
         let (w, offset) = if left { (wa, 0) } else { (wb, 4) };
         let sign = if top { 1.0 } else { -1.0 };
         let theta = self.rods[r].clamp_angle;
-        let p = w.end(sign);
+        let p = if left {
+            w.arm(sign)
+        } else {
+            w.end_from_previous(sign)
+        };
         // top: θ(0) = ψ − Θ, θ(L) = ψ − π + Θ; bottom: θ(0) = ψ − π + Θ, θ(L) = ψ − Θ.
         let angle = match (top, left) {
             (true, true) | (false, false) => w.psi() - theta,
             _ => w.psi() - PI + theta,
         };
-        let rates = w.end_rates(sign);
+        let rates = w.end_rates(sign, !left);
         let mut d = [[0.0; 8]; 3];
         for k in 0..4 {
             d[0][offset + k] = rates[0][k];
@@ -326,7 +377,6 @@ impl MultiSegmentProblem for ChainModel {
 
     fn rhs_globals_batch(&self, r: usize, _s: &[f64], y: &[f64], g: &[f64], dfdg: &mut [f64]) {
         let cr = &self.rods[r];
-        let (j, _) = Self::cell_of(r);
         let zc = self.centre_height(r, g);
         let cs = cr.rod.scale * cr.rod.sigma;
         let half = 0.5 * self.loads.gravity;
@@ -335,13 +385,9 @@ impl MultiSegmentProblem for ChainModel {
             .zip(dfdg.chunks_exact_mut(ROD_STATES * 8))
         {
             let (pt, _) = self.point(r, y, zc);
-            // ∂p/∂c_z of either wall = G/2 (through the centre height; wall 0's is fixed).
-            for (col, active) in [(1, j - 1 != 0), (5, true)] {
-                if active {
-                    d[NX * 8 + col] = cs * half * pt.alpha * pt.st;
-                    d[NZ * 8 + col] = -cs * half * pt.alpha * pt.ct;
-                }
-            }
+            // ∂p/∂Δc_z of the right wall = G/2 (through the centre height).
+            d[NX * 8 + 5] = cs * half * pt.alpha * pt.st;
+            d[NZ * 8 + 5] = -cs * half * pt.alpha * pt.ct;
         }
     }
 
@@ -376,22 +422,37 @@ impl MultiSegmentProblem for ChainModel {
         }
     }
 
-    /// Positions (the rods' `x, z`, the walls' centres) are measured against the chain's
-    /// extent: a straight chain's heights are zero while its length is `N w`, and its tip's
-    /// height is as uncertain as its length (a Newton correction of a long chain's tip height
-    /// is at the noise level of `1e-16 × (N w)`, not of `1e-16`).
+    /// Positions (the rods' `x, z` from their cells' left walls, the walls' `Δc`) are
+    /// measured against the largest cell width: a straight chain's heights are zero while
+    /// its cells are `w` wide.
     fn scales(&self, sol: &MultiSolution, segments: &mut [Vec<f64>], globals: &mut [f64]) {
         let g = &sol.globals;
-        let extent = (1..self.walls.len())
+        let width = (1..self.walls.len())
             .map(|i| g[4 * i].hypot(g[4 * i + 1]))
             .fold(0.0f64, f64::max);
         for s in segments {
-            s[0] = s[0].max(extent);
-            s[1] = s[1].max(extent);
+            s[0] = s[0].max(width);
+            s[1] = s[1].max(width);
         }
         for i in 1..self.walls.len() {
-            globals[4 * i] = globals[4 * i].max(extent);
-            globals[4 * i + 1] = globals[4 * i + 1].max(extent);
+            globals[4 * i] = globals[4 * i].max(width);
+            globals[4 * i + 1] = globals[4 * i + 1].max(width);
+        }
+    }
+
+    /// In a trace through folds the arclength is measured in the positions — the rods'
+    /// `x, z` and the walls' `Δc`, weight 1 — with every other unknown at
+    /// [`ARCLENGTH_OTHER_WEIGHT`] (see there).
+    fn arclength_weights(&self, states: &mut [Vec<f64>], globals: &mut [f64]) {
+        for w in states {
+            w.fill(ARCLENGTH_OTHER_WEIGHT);
+            w[0] = 1.0;
+            w[1] = 1.0;
+        }
+        globals.fill(ARCLENGTH_OTHER_WEIGHT);
+        for i in 1..self.walls.len() {
+            globals[4 * i] = 1.0;
+            globals[4 * i + 1] = 1.0;
         }
     }
 
@@ -490,18 +551,18 @@ impl ChainModel {
         let (sp, cp) = (w.e[1], w.e[0]);
         let mut dforce_dphi = [0.0; 2];
         let mut dforce_dt = [0.0; 2];
-        let mut dforce_dcz = [0.0; 2];
         let mut dmom_fluid_phi = 0.0;
         let mut dmom_fluid_t = 0.0;
-        // (cell, side: +1 on the wall's left, −1 on its right, the other wall of that cell)
-        let sides = [(i, 1.0, i.wrapping_sub(1)), (i + 1, -1.0, i + 1)];
-        for &(cell, side, other) in &sides {
+        // (cell, side: +1 on the wall's left, −1 on its right)
+        for (cell, side) in [(i, 1.0), (i + 1, -1.0)] {
             if cell == 0 || cell > n {
                 continue;
             }
-            let other_cz = if other == 0 { 0.0 } else { g[4 * other + 1] };
-            let zc = 0.5 * (w.c[1] + other_cz);
-            let pc = self.pressure(cell, w.c[1], zc);
+            // The wall's centre above its cell's centre: ±Δc_z/2 of the cell's right wall
+            // (this wall, or the next), the global `col`.
+            let col = 4 * if side > 0.0 { i } else { i + 1 } + 1;
+            let above = side * 0.5 * g[col];
+            let pc = self.pressure(cell, above, 0.0);
             let fmag = side * pc * w.t;
             force[0] += fmag * w.e[0];
             force[1] += fmag * w.e[1];
@@ -510,17 +571,13 @@ impl ChainModel {
             dforce_dphi[1] += fmag * cp;
             dforce_dt[0] += side * pc * w.e[0];
             dforce_dt[1] += side * pc * w.e[1];
-            // ∂p_c/∂c_z(this wall) = −G/2, ∂p_c/∂c_z(other wall) = +G/2.
-            dforce_dcz[0] += side * (-0.5 * gz) * w.t * w.e[0];
-            dforce_dcz[1] += side * (-0.5 * gz) * w.t * w.e[1];
             dmom_fluid_phi += -side * gz * sp * w.t.powi(3) / 12.0;
             dmom_fluid_t += side * gz * cp * w.t * w.t / 4.0;
             if let Some(jac) = jac.as_deref_mut() {
-                if other != 0 {
-                    let col = 4 * other + 1;
-                    jac.global(row, col, side * 0.5 * gz * w.t * w.e[0]);
-                    jac.global(row + 1, col, side * 0.5 * gz * w.t * w.e[1]);
-                }
+                // ∂p_c/∂g[col] = −G side/2.
+                let dp = -gz * side * 0.5;
+                jac.global(row, col, side * dp * w.t * w.e[0]);
+                jac.global(row + 1, col, side * dp * w.t * w.e[1]);
             }
         }
         force[1] -= wall.weight * self.loads.weights;
@@ -543,9 +600,7 @@ impl ChainModel {
                 jac.global(row + 1, 1, 1.0);
                 jac.global(row + 2, 2, 1.0);
             } else {
-                let (cz, phi) = (row + 1, row + 2);
-                jac.global(row, cz, dforce_dcz[0]);
-                jac.global(row + 1, cz, dforce_dcz[1]);
+                let phi = row + 2;
                 jac.global(row, phi, dforce_dphi[0]);
                 jac.global(row + 1, phi, dforce_dphi[1]);
                 jac.global(row + 2, phi, dmom_dphi + dmom_fluid_phi);
@@ -644,13 +699,12 @@ impl MultiSegmentDerivative for ChainDerivative {
         for i in 0..=n {
             let w = WallGeometry::of(i, &g[4 * i..4 * i + 4]);
             let cp = w.e[0];
-            for (cell, side, other) in [(i, 1.0, i.wrapping_sub(1)), (i + 1, -1.0, i + 1)] {
+            for (cell, side) in [(i, 1.0), (i + 1, -1.0)] {
                 if cell == 0 || cell > n {
                     continue;
                 }
-                let other_cz = if other == 0 { 0.0 } else { g[4 * other + 1] };
-                let zc = 0.5 * (w.c[1] + other_cz);
-                let dpc = dp[cell - 1] - dgz * (w.c[1] - zc);
+                let col = 4 * if side > 0.0 { i } else { i + 1 } + 1;
+                let dpc = dp[cell - 1] - dgz * side * 0.5 * g[col];
                 out[4 * i] += side * dpc * w.t * w.e[0];
                 out[4 * i + 1] += side * dpc * w.t * w.e[1];
                 out[4 * i + 2] += side * dgz * cp * w.t.powi(3) / 12.0;

@@ -1,7 +1,7 @@
 //! The outputs of a chain (`docs/model.md` §8.5): per cell, per wall and for the whole chain,
 //! from a discrete solution and its stages; their exact derivatives along a sensitivity.
 
-use super::model::{ChainModel, WallGeometry, NX, NZ};
+use super::model::{wall_centres, ChainModel, WallGeometry, NX, NZ};
 use crate::equilibrium::{interpolant_max, SolutionData};
 use serde::Serialize;
 use turgor_bvp::collocation::hermite;
@@ -169,8 +169,15 @@ pub(crate) fn cell_areas(
             )
         };
         let ((vt, dvt), (vb, dvb)) = (rod(top), rod(bottom));
-        let (bl, tl) = (wall_end(g, dg, j - 1, -1.0), wall_end(g, dg, j - 1, 1.0));
-        let (br, tr) = (wall_end(g, dg, j, -1.0), wall_end(g, dg, j, 1.0));
+        // In the cell's frame, from its left wall's centre (the rods' origin).
+        let (bl, tl) = (
+            wall_end(g, dg, j - 1, -1.0, false),
+            wall_end(g, dg, j - 1, 1.0, false),
+        );
+        let (br, tr) = (
+            wall_end(g, dg, j, -1.0, true),
+            wall_end(g, dg, j, 1.0, true),
+        );
         let (vr, dvr) = segment_z_dx(br.0, tr.0, br.1, tr.1);
         let (vl, dvl) = segment_z_dx(tl.0, bl.0, tl.1, bl.1);
         areas.push(-(vb - vt) + vr + vl);
@@ -179,19 +186,31 @@ pub(crate) fn cell_areas(
     (areas, rates)
 }
 
-/// Wall `i`'s top (`sign = 1`) or bottom end and its derivative along `dg` (zero without).
-fn wall_end(g: &[f64], dg: Option<&[f64]>, i: usize, sign: f64) -> ([f64; 2], [f64; 2]) {
+/// Wall `i`'s top (`sign = 1`) or bottom end, from its own centre or (`from_previous`) from
+/// the previous wall's, and its derivative along `dg` (zero without).
+fn wall_end(
+    g: &[f64],
+    dg: Option<&[f64]>,
+    i: usize,
+    sign: f64,
+    from_previous: bool,
+) -> ([f64; 2], [f64; 2]) {
     let w = WallGeometry::of(i, &g[4 * i..4 * i + 4]);
-    let p = w.end(sign);
+    let p = if from_previous {
+        w.end_from_previous(sign)
+    } else {
+        w.arm(sign)
+    };
     let Some(dg) = dg else {
         return (p, [0.0; 2]);
     };
-    // d(end) = dc + (sign t/2) dd + (sign/2) d dt, dd = −e dφ
+    // d(end) = dΔc + (sign t/2) dd + (sign/2) d dt, dd = −e dφ
     let (dc, dphi, dt) = if i == 0 {
         ([0.0, 0.0], 0.0, dg[3])
     } else {
         ([dg[4 * i], dg[4 * i + 1]], dg[4 * i + 2], dg[4 * i + 3])
     };
+    let dc = if from_previous { dc } else { [0.0; 2] };
     let h = 0.5 * sign;
     let dp = [
         dc[0] - h * w.t * w.e[0] * dphi + h * w.d[0] * dt,
@@ -224,18 +243,20 @@ fn rod_strain(
 pub(crate) fn measures(model: &ChainModel, sol: &MultiSolution, data: &[SolutionData]) -> Measures {
     let n = model.cells();
     let g = &sol.globals;
+    let centres = wall_centres(g);
+    let geometry = |i: usize| WallGeometry::of(i, &g[4 * i..4 * i + 4]);
     let walls: Vec<[f64; 4]> = (0..=n)
         .map(|i| {
-            let w = WallGeometry::of(i, &g[4 * i..4 * i + 4]);
-            [w.c[0], w.c[1], w.phi, w.t]
+            let w = geometry(i);
+            [centres[i][0], centres[i][1], w.phi, w.t]
         })
         .collect();
     let (areas, _) = cell_areas(model, sol, data, None);
     let cells = (1..=n)
         .map(|j| {
-            let (a, b) = (walls[j - 1], walls[j]);
-            let w = (b[0] - a[0]).hypot(b[1] - a[1]);
-            let delta = a[2] - b[2];
+            let dc = geometry(j).dc;
+            let w = dc[0].hypot(dc[1]);
+            let delta = walls[j - 1][2] - walls[j][2];
             let strain = |r: usize| rod_strain(model, r, &sol.segments[r], &data[r]);
             let strain = strain(2 * (j - 1)).max(strain(2 * j - 1));
             [w, areas[j - 1], 2.0 * (0.5 * delta).sin() / w, strain]
@@ -434,6 +455,7 @@ impl ChainEquilibrium {
     /// Every surface wall's profile at its mesh nodes, in physical units (lengths ×`L̄`,
     /// forces ×`Ȳ`) given the chain's reference scales `(L̄, Ȳ)`.
     pub fn profiles(&self, lref: f64, yref: f64) -> Vec<RodProfile> {
+        let centres = wall_centres(&self.solution.globals);
         self.solution
             .segments
             .iter()
@@ -445,11 +467,13 @@ impl ChainEquilibrium {
                     top: r.is_multiple_of(2),
                     ..RodProfile::default()
                 };
+                // The rod's positions are from its cell's left wall's centre.
+                let origin = centres[r / 2];
                 for i in 0..sol.nodes() {
                     let y = sol.node(i);
                     p.s.push(sol.x[i] * rod.scale * lref);
-                    p.x.push(y[0] * lref);
-                    p.z.push(y[1] * lref);
+                    p.x.push((origin[0] + y[0]) * lref);
+                    p.z.push((origin[1] + y[1]) * lref);
                     p.theta.push(y[2]);
                     p.alpha.push(rod.point(y[2], [y[NX], y[NZ]]).alpha);
                     p.moment.push(y[super::model::M] * yref * lref);
@@ -464,11 +488,16 @@ impl ChainEquilibrium {
     /// The lateral walls' end points `[(x, z) top, (x, z) bottom]` in physical units.
     pub fn lateral_walls(&self, lref: f64) -> Vec<[[f64; 2]; 2]> {
         let g = &self.solution.globals;
+        let centres = wall_centres(g);
         (0..=self.model.cells())
             .map(|i| {
                 let w = WallGeometry::of(i, &g[4 * i..4 * i + 4]);
-                let (a, b) = (w.end(1.0), w.end(-1.0));
-                [[a[0] * lref, a[1] * lref], [b[0] * lref, b[1] * lref]]
+                let c = centres[i];
+                let (a, b) = (w.arm(1.0), w.arm(-1.0));
+                [
+                    [(c[0] + a[0]) * lref, (c[1] + a[1]) * lref],
+                    [(c[0] + b[0]) * lref, (c[1] + b[1]) * lref],
+                ]
             })
             .collect()
     }

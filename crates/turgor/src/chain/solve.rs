@@ -98,7 +98,7 @@ pub(super) fn admissible(model: &ChainModel, sol: &MultiSolution) -> bool {
         && (1..=model.cells()).all(|j| {
             let (a, b) = (w(j - 1), w(j));
             let rho = 0.5 * (a.phi + b.phi);
-            let forward = (b.c[0] - a.c[0]) * rho.cos() + (b.c[1] - a.c[1]) * rho.sin();
+            let forward = b.dc[0] * rho.cos() + b.dc[1] * rho.sin();
             forward > 0.0 && (a.phi - b.phi).abs() < std::f64::consts::PI
         })
 }
@@ -700,7 +700,10 @@ impl ChainEquilibrium {
         Ok(ChainSensitivity {
             rotation: -ds.globals[4 * n + 2],
             area: rates.iter().sum(),
-            tip: [ds.globals[4 * n], ds.globals[4 * n + 1]],
+            // The tip c_N = Σ Δc_i.
+            tip: (1..=n).fold([0.0, 0.0], |t, i| {
+                [t[0] + ds.globals[4 * i], t[1] + ds.globals[4 * i + 1]]
+            }),
         })
     }
 }

@@ -118,7 +118,8 @@ pub(crate) fn flaccid_chain(
         let d = [-phi.sin(), phi.cos()];
         for (k, sign) in [(0, 1.0), (1, -1.0)] {
             let cr = &model.rods[2 * j + k];
-            let start = [c[0] + sign * 0.5 * ll * d[0], c[1] + sign * 0.5 * ll * d[1]];
+            // Positions from the cell's left wall's centre (docs: `chain::model`).
+            let start = [sign * 0.5 * ll * d[0], sign * 0.5 * ll * d[1]];
             // θ from the clamp angle at wall j: top ψ − Θ, bottom ψ − π + Θ, turning by
             // −σ (π − 2Θ) − 2φ₀ over the wall (the flaccid arc).
             let theta = cr.clamp_angle;
@@ -154,7 +155,12 @@ pub(crate) fn flaccid_chain(
             );
         }
         let i = j + 1;
-        globals[4 * i..4 * i + 4].copy_from_slice(&[next_c[0], next_c[1], next_phi, ll]);
+        globals[4 * i..4 * i + 4].copy_from_slice(&[
+            next_c[0] - c[0],
+            next_c[1] - c[1],
+            next_phi,
+            ll,
+        ]);
         c = next_c;
         phi = next_phi;
     }
