@@ -927,6 +927,8 @@ mod tests {
         lambda: f64,
         breaks: Vec<f64>,
         globals: Vec<Vec<usize>>,
+        /// Arclength weights of `(y', the globals)` (`y` weight 1), if not all ones.
+        arc: Option<(f64, f64)>,
     }
 
     impl SplitBratu {
@@ -937,6 +939,7 @@ mod tests {
                 lambda,
                 breaks: breaks.to_vec(),
                 globals,
+                arc: None,
             }
         }
         fn segments(&self) -> usize {
@@ -945,6 +948,12 @@ mod tests {
     }
 
     impl MultiSegmentProblem for SplitBratu {
+        fn arclength_weights(&self, states: &mut [Vec<f64>], globals: &mut [f64]) {
+            if let Some((slope, junction)) = self.arc {
+                states.iter_mut().for_each(|w| w[1] = slope);
+                globals.fill(junction);
+            }
+        }
         fn n_segments(&self) -> usize {
             self.segments()
         }
@@ -1182,6 +1191,66 @@ mod tests {
                 assert_eq!(u, usize::from(i > fold.point_index), "point {i}");
             }
         }
+    }
+
+    /// [`SplitBratu`] with arclength weights.
+    struct WeightedSplit(Vec<f64>, (f64, f64));
+    impl MultiFamily for WeightedSplit {
+        type Problem = SplitBratu;
+        type Derivative = SplitDlambda;
+        fn problem(&self, lambda: f64) -> SplitBratu {
+            SplitBratu {
+                arc: Some(self.1),
+                ..SplitBratu::new(lambda, &self.0)
+            }
+        }
+        fn derivative(&self, _: f64) -> SplitDlambda {
+            SplitDlambda
+        }
+    }
+
+    #[test]
+    fn the_problems_arclength_weights_change_the_parametrization_not_the_fold() {
+        // Weighing y' 1/25 and the junction values 4×: the same fold, at another arclength.
+        let breaks = vec![0.0, 0.3, 0.55, 1.0];
+        let opts = ArclengthOptions {
+            lambda_bounds: (-1.0, 10.0),
+            stop_after_arclength: 8.0,
+            ..tight()
+        };
+        let fold_of = |family: &dyn Fn() -> MultiBranch| {
+            let branch = family();
+            assert_eq!(branch.folds.len(), 1);
+            let f = branch.folds[0];
+            (f.lambda, branch.points[f.point_index].arclength)
+        };
+        let plain = fold_of(&|| {
+            multi_arclength(
+                &SplitFamily(breaks.clone()),
+                split_start(&breaks),
+                0.0,
+                1.0,
+                &opts,
+                |_| ControlFlow::Continue(()),
+            )
+            .unwrap()
+        });
+        let weighted = fold_of(&|| {
+            let family = WeightedSplit(breaks.clone(), (0.04, 4.0));
+            multi_arclength(&family, split_start(&breaks), 0.0, 1.0, &opts, |_| {
+                ControlFlow::Continue(())
+            })
+            .unwrap()
+        });
+        for (lambda, _) in [plain, weighted] {
+            assert!((lambda - BRATU_FOLD).abs() <= 1e-8, "fold at {lambda}");
+        }
+        assert!(
+            (plain.1 - weighted.1).abs() > 0.1 * plain.1,
+            "arclengths at the fold: {} and {}",
+            plain.1,
+            weighted.1
+        );
     }
 
     /// The two-point and the multi-segment traces of Bratu's problem are the same branch:
