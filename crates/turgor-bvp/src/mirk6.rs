@@ -575,39 +575,25 @@ impl Linearization6 {
         })
     }
 
-    /// `∂f/∂q` at the nodes and at the stages.
-    fn forcing<D: DataDerivative + ?Sized>(&self, n: usize, d: &D) -> (Vec<f64>, Vec<Vec<f64>>) {
-        let nodes = self.x.len();
-        let mut fq = vec![0.0; nodes * n];
-        d.rhs_dq_batch(&self.x, &self.y, &self.p, &mut fq);
-        let fq_stages = (0..3)
-            .map(|r| {
-                let mut v = vec![0.0; (nodes - 1) * n];
-                d.rhs_dq_batch(&self.ws.xs[r], &self.ws.stages.y[r], &self.p, &mut v);
-                v
-            })
-            .collect();
-        (fq, fq_stages)
-    }
-
     /// `dZ/dq` for one datum, with the forcing `∂f/∂q` it was built from.
     fn solve<P: BvpProblem + ?Sized, D: DataDerivative + ?Sized>(
-        &self,
+        &mut self,
         problem: &P,
         d: &D,
     ) -> (Sensitivity, (Vec<f64>, Vec<Vec<f64>>)) {
         let (n, k) = (problem.n_states(), problem.n_params());
         let m = n + k;
-        let na = problem.n_left();
         let nodes = self.x.len();
-        let (fq, fq_stages) = self.forcing(n, d);
         // −∂F/∂q: the residual's derivative at fixed (y, p), negated — the stage formulas
-        // applied to the forcing alone (dY₁ = h(9/64 fq_i − 3/64 fq_j), dF₁ = J₁ dY₁ + fq₁, …).
-        let mut rhs = vec![0.0; nodes * m];
-        d.bc_left_dq(&self.y[..n], &self.p, &mut rhs[..na]);
-        interval_data_rows(problem, &self.x, &self.ws, &fq, &fq_stages, &mut rhs);
-        let off = na + (nodes - 1) * m;
-        d.bc_right_dq(&self.y[(nodes - 1) * n..], &self.p, &mut rhs[off..]);
+        // applied to the forcing alone ([`interval_data_rows`]).
+        let (mut rhs, fq, fq_stages) = crate::solver::data_terms::<crate::solver::Mirk6, _, _>(
+            problem,
+            d,
+            &self.x,
+            &self.y,
+            &self.p,
+            &mut self.ws,
+        );
         rhs.iter_mut().for_each(|v| *v = -*v);
         self.lu.solve_in_place(&mut rhs);
         let mut dy = vec![0.0; nodes * n];
@@ -620,7 +606,7 @@ impl Linearization6 {
 
     /// `dZ/dq` for one datum.
     pub fn sensitivity<P: BvpProblem + ?Sized, D: DataDerivative + ?Sized>(
-        &self,
+        &mut self,
         problem: &P,
         d: &D,
     ) -> Sensitivity {
@@ -630,7 +616,7 @@ impl Linearization6 {
     /// [`Self::sensitivity`] and the derivatives of the slopes and stages along it (for exact
     /// derivatives of functionals computed by the scheme's quadrature).
     pub fn sensitivity_with_stages<P: BvpProblem + ?Sized, D: DataDerivative + ?Sized>(
-        &self,
+        &mut self,
         problem: &P,
         d: &D,
     ) -> (Sensitivity, Stages) {
@@ -907,7 +893,7 @@ mod tests {
                 .collect();
             Solution::guess(x.clone(), y, vec![], 2).unwrap()
         };
-        let (sol, lin) = solve6(&Bratu { lambda: 1.0 }, guess(1.0));
+        let (sol, mut lin) = solve6(&Bratu { lambda: 1.0 }, guess(1.0));
         let (d, st) = lin.sensitivity_with_stages(&Bratu { lambda: 1.0 }, &BratuDlambda);
         let step = 1e-5;
         let (sp, lp) = solve6(&Bratu { lambda: 1.0 + step }, guess(1.0));

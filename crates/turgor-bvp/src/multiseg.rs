@@ -1969,12 +1969,9 @@ mod tests {
                     (0..s.nodes() - 1)
                         .map(|i| {
                             let h = s.x[i + 1] - s.x[i];
-                            // ∫ u' = Σ h (w₀ f_i + w₁ f_{i+1} + Σ b_r F_r), first state's slope.
-                            h * (w.node_weights[0] * st.f_nodes[2 * i]
-                                + w.node_weights[1] * st.f_nodes[2 * i + 2]
-                                + (0..3)
-                                    .map(|r| w.stage_weights[r] * st.f[r][2 * i])
-                                    .sum::<f64>())
+                            // ∫ u' by Boole's rule, the first state's slope.
+                            let (left, right) = (st.f_nodes[2 * i], st.f_nodes[2 * i + 2]);
+                            w.interval(h, left, right, |r| st.f[r][2 * i])
                         })
                         .sum::<f64>()
                 })
@@ -1992,8 +1989,9 @@ mod tests {
     #[test]
     fn a_global_in_the_right_hand_side_is_found_at_sixth_order() {
         // The eigenvalue problem (λ a global of both segments' right-hand sides): MIRK6 on
-        // the 4th-order meshes moves λ to π² within the 6th-order error, and dλ/dq of a
-        // datum in the right-hand side matches differences of MIRK6 solves.
+        // the 4th-order meshes moves λ to π² within the 6th-order error, and the sensitivity
+        // to the normalization is exact (its solve goes through the globals' columns, where
+        // ∂F/∂λ enters by the right-hand side).
         let p = Eigen {
             globals: [vec![0, 1], vec![0, 1]],
         };

@@ -25,6 +25,43 @@ pub struct StageScheme {
     pub stage_weights: &'static [f64],
 }
 
+impl StageScheme {
+    /// The scheme's quadrature of `g` over one interval of length `h`,
+    /// `h (w₀ g_i + w₁ g_{i+1} + Σ_r b_r g(Y_r))`, from `g` at its left and right nodes and
+    /// `at_stage(r)` at stage `r`.
+    pub fn interval(&self, h: f64, left: f64, right: f64, at_stage: impl Fn(usize) -> f64) -> f64 {
+        let [a, b] = self.node_weights;
+        let mut sum = a * left + b * right;
+        for (r, w) in self.stage_weights.iter().enumerate() {
+            sum += w * at_stage(r);
+        }
+        h * sum
+    }
+}
+
+/// The value at relative position `t ∈ [0, 1]` of interval `i` of a discrete solution's
+/// interpolant (`n` states per node in `y` and its slopes `f`) into `val`, for its first
+/// `val.len()` states: the quintic Hermite interpolant of the 6th-order scheme given the
+/// nodes' second derivatives `second` ([`crate::mirk6::quintic_hermite`]), the cubic one of
+/// the 4th-order scheme without ([`crate::collocation::hermite`]; `scratch` as long as `val`).
+#[allow(clippy::too_many_arguments)]
+pub fn interpolate(
+    x: &[f64],
+    y: &[f64],
+    f: &[f64],
+    second: Option<&[f64]>,
+    n: usize,
+    i: usize,
+    t: f64,
+    val: &mut [f64],
+    scratch: &mut [f64],
+) {
+    match second {
+        Some(ypp) => crate::mirk6::quintic_hermite(x, y, f, ypp, n, i, t, val),
+        None => crate::collocation::hermite(x, y, f, n, i, t, val, scratch),
+    }
+}
+
 /// 3-stage Lobatto IIIA ([`crate::collocation`]): Simpson's rule on the midpoint stage.
 pub const LOBATTO4: StageScheme = StageScheme {
     order: 4,

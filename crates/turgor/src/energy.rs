@@ -86,8 +86,7 @@ use crate::closure::Closure;
 use crate::error::{Error, InputError};
 use crate::model::{CellModel, N_STATES, PHI, T, W};
 use crate::solve::Equilibrium;
-use turgor_bvp::collocation::hermite;
-use turgor_bvp::mirk6::quintic_hermite;
+use turgor_bvp::stages::interpolate;
 use turgor_bvp::{BvpProblem, Solution};
 
 /// The potential energy of a state and its parts (docs/model.md §3.6), per period of the
@@ -231,10 +230,17 @@ fn energy_with(model: &CellModel, sol: &Solution, sixth_order: bool, pieces: usi
                 .map(move |(&x, &w)| ((j as f64 + x) / pieces as f64, w / pieces as f64))
         });
         for (tt, wt) in points {
-            match &ypp {
-                Some(ypp) => quintic_hermite(&sol.x, &sol.y, &f_nodes, ypp, n, iv, tt, &mut y),
-                None => hermite(&sol.x, &sol.y, &f_nodes, n, iv, tt, &mut y, &mut d),
-            }
+            interpolate(
+                &sol.x,
+                &sol.y,
+                &f_nodes,
+                ypp.as_deref(),
+                n,
+                iv,
+                tt,
+                &mut y,
+                &mut d,
+            );
             model.rhs(sol.x[iv] + tt * h, &y, p, &mut f);
             for (i, wp) in model.walls.iter().enumerate() {
                 let yw = &y[4 * i..4 * i + 4];

@@ -4,8 +4,7 @@
 use crate::model::{stretch, CellModel, Forces, N_STATES, PHI, T, W};
 use crate::walls::Cell;
 use serde::Serialize;
-use turgor_bvp::collocation::hermite;
-use turgor_bvp::mirk6::quintic_hermite;
+use turgor_bvp::stages::interpolate;
 use turgor_bvp::{Linearized, Solution, StageScheme, Stages};
 
 /// Scalar outputs of one discrete solution, dimensionless as in [`CellModel`]
@@ -86,17 +85,16 @@ pub fn scalars_of_walls(
     // integral as an extra state of the scheme: as accurate as the states).
     let part = |w: usize, x: f64, dz: f64| -model.walls[w].rod.sigma * (corner[w] + x) * dz;
     let mut integral = 0.0;
-    let [bi, bj] = data.scheme.node_weights;
     for i in 0..nodes - 1 {
         let h = sol.x[i + 1] - sol.x[i];
         for &(w, weight) in walls {
             let (a, b) = (i * n + 4 * w, (i + 1) * n + 4 * w);
-            let mut sum =
-                bi * part(w, sol.y[a], sol.f[a + 1]) + bj * part(w, sol.y[b], sol.f[b + 1]);
-            for (r, br) in data.scheme.stage_weights.iter().enumerate() {
-                sum += br * part(w, st.y[r][a], st.f[r][a + 1]);
-            }
-            integral += weight * h * sum;
+            let (left, right) = (
+                part(w, sol.y[a], sol.f[a + 1]),
+                part(w, sol.y[b], sol.f[b + 1]),
+            );
+            let stage = |r: usize| part(w, st.y[r][a], st.f[r][a + 1]);
+            integral += weight * data.scheme.interval(h, left, right, stage);
         }
     }
     let area = 2.0 * (w * t * cp / 2.0 + integral);
@@ -108,10 +106,17 @@ pub fn scalars_of_walls(
     let used = 4 * (1 + walls.iter().map(|&(w, _)| w).max().unwrap_or(0));
     let (mut v, mut d) = (vec![0.0; used], vec![0.0; used]);
     let eval = |i: usize, tt: f64| {
-        match &data.second {
-            Some(ypp) => quintic_hermite(&sol.x, &sol.y, &sol.f, ypp, n, i, tt, &mut v),
-            None => hermite(&sol.x, &sol.y, &sol.f, n, i, tt, &mut v, &mut d),
-        }
+        interpolate(
+            &sol.x,
+            &sol.y,
+            &sol.f,
+            data.second.as_deref(),
+            n,
+            i,
+            tt,
+            &mut v,
+            &mut d,
+        );
         strain_at(model, &forces, &v, walls)
     };
     let strain_max = interpolant_max(nodes - 1, eval);

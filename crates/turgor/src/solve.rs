@@ -736,7 +736,6 @@ pub(crate) fn area_rate<L: Linearized>(
         -dw / 2.0 - dt / 2.0 * sp - t / 2.0 * cp * dphi,
         -dw / 2.0 + dt / 2.0 * sp + t / 2.0 * cp * dphi,
     ];
-    let [bi, bj] = L::SCHEME.node_weights;
     let mut integral = 0.0;
     for &(wall, weight) in walls {
         let o = 4 * wall;
@@ -750,18 +749,16 @@ pub(crate) fn area_rate<L: Linearized>(
         for i in 0..sol.nodes() - 1 {
             let h = sol.x[i + 1] - sol.x[i];
             let node = |j| dg(&sol.y, &sol.f, &d.dy, &d_stages.f_nodes, j);
-            let mut sum = bi * node(i) + bj * node(i + 1);
-            for (r, br) in L::SCHEME.stage_weights.iter().enumerate() {
-                sum += br
-                    * dg(
-                        &stages.y[r],
-                        &stages.f[r],
-                        &d_stages.y[r],
-                        &d_stages.f[r],
-                        i,
-                    );
-            }
-            integral += weight * h * sum;
+            let stage = |r: usize| {
+                dg(
+                    &stages.y[r],
+                    &stages.f[r],
+                    &d_stages.y[r],
+                    &d_stages.f[r],
+                    i,
+                )
+            };
+            integral += weight * L::SCHEME.interval(h, node(i), node(i + 1), stage);
         }
     }
     2.0 * ((dw * t * cp + w * dt * cp - w * t * sp * dphi) / 2.0 + integral)

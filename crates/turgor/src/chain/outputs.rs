@@ -4,12 +4,11 @@
 use super::model::{wall_centres, ChainModel, WallGeometry, NX, NZ};
 use crate::equilibrium::{interpolant_max, SolutionData};
 use serde::Serialize;
-use turgor_bvp::collocation::hermite;
-use turgor_bvp::mirk6::quintic_hermite;
 use turgor_bvp::multiseg::{
     MultiLinearization, MultiSegmentProblem, MultiSensitivity, MultiSolution,
 };
 use turgor_bvp::solver::Scheme;
+use turgor_bvp::stages::interpolate;
 use turgor_bvp::{Stages, LOBATTO4};
 
 /// Per rod, what the outputs of the discrete solution `lin` linearizes need besides its
@@ -114,22 +113,15 @@ fn rod_z_dx(
         let a = k * n;
         dy[a + 1] * f[a] + y[a + 1] * df[a]
     };
-    let [w0, w1] = w.node_weights;
     let (mut v, mut dv) = (0.0, 0.0);
     for i in 0..sol.nodes() - 1 {
         let h = sol.x[i + 1] - sol.x[i];
-        let stages: f64 = (w.stage_weights.iter().enumerate())
-            .map(|(r, b)| b * term(&st.y[r], &st.f[r], i))
-            .sum();
-        v += h * (w0 * term(&sol.y, &sol.f, i) + w1 * term(&sol.y, &sol.f, i + 1) + stages);
+        let node = |k| term(&sol.y, &sol.f, k);
+        v += w.interval(h, node(i), node(i + 1), |r| term(&st.y[r], &st.f[r], i));
         if let Some((dy, ds)) = d {
-            let stages: f64 = (w.stage_weights.iter().enumerate())
-                .map(|(r, b)| b * dterm(&st.y[r], &st.f[r], &ds.y[r], &ds.f[r], i))
-                .sum();
-            dv += h
-                * (w0 * dterm(&sol.y, &sol.f, dy, &ds.f_nodes, i)
-                    + w1 * dterm(&sol.y, &sol.f, dy, &ds.f_nodes, i + 1)
-                    + stages);
+            let node = |k| dterm(&sol.y, &sol.f, dy, &ds.f_nodes, k);
+            let stage = |r: usize| dterm(&st.y[r], &st.f[r], &ds.y[r], &ds.f[r], i);
+            dv += w.interval(h, node(i), node(i + 1), stage);
         }
     }
     (v, dv)
@@ -231,10 +223,17 @@ fn rod_strain(
     let n = sol.n;
     let (mut v, mut d) = (vec![0.0; n], vec![0.0; n]);
     interpolant_max(sol.nodes() - 1, |i, t| {
-        match &data.second {
-            Some(ypp) => quintic_hermite(&sol.x, &sol.y, &sol.f, ypp, n, i, t, &mut v),
-            None => hermite(&sol.x, &sol.y, &sol.f, n, i, t, &mut v, &mut d),
-        }
+        interpolate(
+            &sol.x,
+            &sol.y,
+            &sol.f,
+            data.second.as_deref(),
+            n,
+            i,
+            t,
+            &mut v,
+            &mut d,
+        );
         (rod.point(v[2], [v[NX], v[NZ]]).alpha - 1.0).abs()
     })
 }
