@@ -188,6 +188,47 @@ fn the_reaction_balances_the_loads() {
     let _ = lref;
 }
 
+/// The lateral walls' Hooke tension is the axial force of the surface walls at their top end
+/// (docs/model.md §8.1; the mean with the bottom end's only with wall weights). The two differ
+/// at the clamped wall 0 under gravity, whose reaction acts at its centre: this 3-cell
+/// single-walled chain's wall 0 is 1.04430 L_L long by the top end's tension, 1.04487 by the
+/// mean. Reference: the independent scipy peer (`bench/peer/chain_peer.py --cells 3 --aspect
+/// 0.5 --bending 1e-4 --theta 0.785 --pressure 0.1 --gravity 5e-4 --shared-walls single --tol
+/// 1e-9`), which agrees with turgor on every output to 1.2e-11.
+#[test]
+fn the_clamped_wall_stretches_by_its_top_end_tension_under_gravity() {
+    let cell = Cell::symmetric(0.5, 1e-4, 0.785).unwrap();
+    let n = 3;
+    let chain = Chain::uniform(&cell, n, SharedWalls::Single, Natural::Flaccid).unwrap();
+    let gravity = Gravity {
+        acceleration: 1.0,
+        // 𝒢 = ρ_c g L̄²/Ȳ = 5e-4
+        content_density: 5e-4 * cell.mean_stretching_modulus() / cell.mean_length().powi(2),
+        wall_density: 0.0,
+    };
+    let l = ChainLoad {
+        gravity,
+        ..load(&cell, n, 0.1, 0.0)
+    };
+    let opts = SolveOptions {
+        error_tol: 1e-10,
+        ..consistent(Natural::Flaccid)
+    };
+    let c = solve_chain(&chain, &l, &opts).unwrap();
+    assert!(c.error_estimate < 1e-10, "{}", c.error_estimate);
+    for (what, got, peer) in [
+        ("wall 0 t̂", c.walls[0].t_hat, 1.0442951750263816),
+        ("wall 3 t̂", c.walls[3].t_hat, 1.0449276733304649),
+        ("tip ẑ", c.tip_z_hat, -0.08264345612378092),
+        ("rotation", c.rotation, 0.030633981781294905),
+    ] {
+        assert!(
+            (got - peer).abs() < 1e-9,
+            "{what}: {got} vs the peer's {peer}"
+        );
+    }
+}
+
 /// Maxwell reciprocity of the chain, `∂A_total/∂M |_p = ∂β/∂p |_M`, with exact derivatives:
 /// single and double walls, symmetric and asymmetric cells, with and without a couple. The
 /// collocation equations are not exactly variational: the ratio's distance from 1 is a

@@ -85,7 +85,9 @@ fn a_sagging_chain_tends_to_the_cantilever() {
         })
         .collect();
     eprintln!("c(N = 4, 8, 16) = {c:?}");
-    // Measured: c = 4.007874 at every N to ~5e-7 (the Timoshenko shear term is exactly ∝ ℓ²).
+    // Measured: c = 4.007901, 4.007881, 4.007876 (the Timoshenko shear term is exactly ∝ ℓ²;
+    // the clamped wall 0's stretch by its top end's tension under the weight, docs/model.md
+    // §8.1, adds a term that falls faster with N).
     assert!((c[0] / c[2] - 1.0).abs() < 1e-5, "{c:?}");
     assert!(c[2] > 0.0);
 }

@@ -100,6 +100,24 @@ pub struct ChainModel {
     pub loads: ChainLoads,
     /// Per rod, its globals (its two walls' four each).
     globals: Vec<[usize; 8]>,
+    /// The weights `(top, bottom)` of the surface walls' axial forces at a lateral wall's
+    /// two ends in its Hooke tension ([`tension_weights`]).
+    tension: (f64, f64),
+}
+
+/// The weights `(top, bottom)` of the axial forces at a lateral wall's ends in its Hooke
+/// tension `T = top · axial_top + bottom · axial_bottom` (docs/model.md §8.1, CHAIN.md §2):
+/// the top end's alone, `(1, 0)`; with wall weights the mean of the top end's and minus the
+/// bottom end's, `(½, −½)`. The two agree wherever nothing but the surface walls loads the
+/// wall along itself (the fluid pushes along its normal); they differ at the clamped wall 0
+/// under gravity or an end force (its reaction acts at its centre), at wall `N` under an end
+/// force, and at walls carrying their own weight.
+fn tension_weights(walls: &[ChainWall]) -> (f64, f64) {
+    if walls.iter().any(|w| w.weight != 0.0) {
+        (0.5, -0.5)
+    } else {
+        (1.0, 0.0)
+    }
 }
 
 /// The geometry of one lateral wall: its centre from the previous wall's centre, tilt,
@@ -210,11 +228,13 @@ impl ChainModel {
                 [a, a + 1, a + 2, a + 3, b, b + 1, b + 2, b + 3]
             })
             .collect();
+        let tension = tension_weights(&walls);
         Self {
             rods,
             walls,
             loads,
             globals,
+            tension,
         }
     }
 
@@ -539,8 +559,9 @@ impl ChainModel {
                 jac.end(row + 2, rod, end, NX, -s * arm[1]);
                 jac.end(row + 2, rod, end, NZ, s * arm[0]);
                 jac.end(row + 2, rod, end, M, s);
-                // Hooke: −(L_L/Y_L) T with T = ½(axial_top − axial_bottom)
-                let k = -wall.length / wall.stretching * 0.5 * if top { 1.0 } else { -1.0 };
+                // Hooke: −(L_L/Y_L) T with T = a_top axial_top + a_bottom axial_bottom
+                let a = if top { self.tension.0 } else { self.tension.1 };
+                let k = -wall.length / wall.stretching * a;
                 jac.end(row + 3, rod, end, NX, k * s * w.d[0]);
                 jac.end(row + 3, rod, end, NZ, k * s * w.d[1]);
             }
@@ -591,7 +612,8 @@ impl ChainModel {
             force[1] += g[1];
             moment += g[2];
         }
-        let tension = 0.5 * (axial_top - axial_bottom);
+        let (at, ab) = self.tension;
+        let tension = at * axial_top + ab * axial_bottom;
         let hooke = w.t - wall.length * (1.0 + tension / wall.stretching);
         if let Some(jac) = jac {
             let k = -wall.length / wall.stretching;
@@ -604,7 +626,7 @@ impl ChainModel {
                 jac.global(row, phi, dforce_dphi[0]);
                 jac.global(row + 1, phi, dforce_dphi[1]);
                 jac.global(row + 2, phi, dmom_dphi + dmom_fluid_phi);
-                jac.global(row + 3, phi, k * 0.5 * (dax_dphi_top - dax_dphi_bot));
+                jac.global(row + 3, phi, k * (at * dax_dphi_top + ab * dax_dphi_bot));
             }
             let t = row + 3;
             jac.global(row, t, dforce_dt[0]);
