@@ -101,7 +101,8 @@ pub struct ChainModel {
     /// Per rod, its globals (its two walls' four each).
     globals: Vec<[usize; 8]>,
     /// The weights `(top, bottom)` of the surface walls' axial forces at a lateral wall's
-    /// two ends in its Hooke tension ([`tension_weights`]).
+    /// two ends in its Hooke tension ([`tension_weights`] of `walls`, kept: every wall's
+    /// balance needs it, and finding it scans all walls).
     tension: (f64, f64),
 }
 
