@@ -1,0 +1,306 @@
+#!/usr/bin/env python3
+"""A correctness census of turgor's chains against the independent scipy peer.
+
+Draws random chains (fixed seed) over a box of parameters — N = 1…5, double and single shared
+walls, flaccid and straight natural curvature, 𝒜 0.3–1, ℬ 1e-5–1e-3, Θ 0.5–π/2,
+𝒫 1e-4–0.3, a couple μ̂ up to ±3e-3 on about half, gravity 𝒢 up to 1e-3 on a third of the
+symmetric cells; asymmetric cells and end forces through chain configs (TOML, SI numbers
+with L̄ = 1 m, Ȳ = 1 N/m) — and solves each with `turgor chain … --error-tol 1e-10` and
+with bench/peer/chain_peer.py (tol 1e-8, good to ~1e-11). Every shared output is compared;
+a case disagrees when the largest difference exceeds max(1e-7, 100 × turgor's estimate).
+turgor's outputs are also checked for internal consistency (tip, rotation, mean curvature,
+widths and curvatures from the walls, the clamp's force and couple balance, mirror symmetry
+and uniformity where they hold).
+
+    bench/chain/census                 # 95 cases (80 symmetric, 10 asymmetric, 5 end forces)
+    bench/chain/census --cases 10 2 2  # fewer
+
+Writes target/chain-census/results.jsonl (one record per case) and prints a summary; exits 1
+if any case disagrees, fails in turgor only, or fails a check.
+"""
+
+import argparse
+import json
+import math
+import os
+import random
+import shlex
+import subprocess
+import sys
+import time
+
+ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+PEER = os.path.join(ROOT, "bench", "peer", "chain_peer.py")
+ENV = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
+PEER_TOL = 1e-8
+TURGOR = PY = OUT = None  # set by main()
+
+
+def run(cmd, timeout):
+    t0 = time.perf_counter()
+    try:
+        p = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=timeout)
+        rc, so, se = p.returncode, p.stdout, p.stderr
+    except subprocess.TimeoutExpired:
+        rc, so, se = "timeout", "", "timeout"
+    rec = {"rc": rc, "seconds": round(time.perf_counter() - t0, 4),
+           "stderr": se.strip()[-2000:], "cmd": " ".join(shlex.quote(x) for x in cmd)}
+    out = None
+    if rc == 0:
+        try:
+            out = json.loads(so)
+        except ValueError as e:
+            rec["parse_error"] = str(e)
+    rec["ok"] = out is not None
+    return rec, out
+
+
+def flatten(o, p=""):
+    if isinstance(o, dict):
+        for k, v in o.items():
+            yield from flatten(v, f"{p}.{k}" if p else k)
+    elif isinstance(o, list):
+        for i, v in enumerate(o):
+            yield from flatten(v, f"{p}[{i}]")
+    elif o is None:
+        yield p, float("nan")
+    elif isinstance(o, (int, float)) and not isinstance(o, bool):
+        yield p, float(o)
+
+
+SKIP = {"seconds", "nodes"}
+
+
+def compare(a, b):
+    """Max |a − b| over every numeric key of the peer's output b (shape keys of turgor)."""
+    A, B = dict(flatten(a)), dict(flatten(b))
+    missing = [k for k in B if k not in A and k.split(".")[-1] not in SKIP]
+    worst = (0.0, None, None, None)
+    nan = []
+    for k, vb in B.items():
+        if k.split(".")[-1] in SKIP or k not in A:
+            continue
+        va = A[k]
+        if not (math.isfinite(va) and math.isfinite(vb)):
+            nan.append(k)
+            continue
+        d = abs(va - vb)
+        if d > worst[0] or worst[1] is None:
+            worst = (d, k, va, vb)
+    return {"max_diff": worst[0], "key": worst[1], "turgor": worst[2], "peer": worst[3],
+            "missing_in_turgor": missing, "nonfinite": nan, "n_keys": len(B)}
+
+
+def physical_checks(o, c):
+    """Internal consistency and plausibility of one turgor output (absolute tolerances)."""
+    bad = []
+    N, a = c["N"], c["aspect"]
+    vals = [v for _, v in flatten(o)]
+    if any(not math.isfinite(v) for v in vals):
+        bad.append("non-finite value")
+    cells, walls = o.get("cells", []), o.get("walls", [])
+    if len(cells) != N or len(walls) != N + 1:
+        bad.append(f"lengths cells={len(cells)} walls={len(walls)}")
+        return bad
+    for j, cl in enumerate(cells):
+        if not (cl["w_hat"] > 0 and cl["area_hat"] > 0 and cl["strain_max"] >= -1e-12):
+            bad.append(f"cell {j} non-positive w/area/strain")
+    for i, w in enumerate(walls):
+        if not w["t_hat"] > 0:
+            bad.append(f"wall {i} t_hat <= 0")
+    if abs(walls[0]["x_hat"]) + abs(walls[0]["z_hat"]) + abs(walls[0]["phi"]) > 0:
+        bad.append("wall 0 not clamped at the origin")
+    tol = 1e-9
+    chk = []
+    chk.append(("tip_x", o["tip_x_hat"] - walls[-1]["x_hat"]))
+    chk.append(("tip_z", o["tip_z_hat"] - walls[-1]["z_hat"]))
+    chk.append(("rotation", o["rotation"] - (walls[0]["phi"] - walls[-1]["phi"])))
+    chk.append(("area_mean", o["area_hat"] - sum(x["area_hat"] for x in cells) / N))
+    sw = sum(x["w_hat"] for x in cells)
+    chk.append(("mean_kappa", o["mean_kappa_hat"] - a * o["rotation"] / sw))
+    for j, cl in enumerate(cells):
+        dx = walls[j + 1]["x_hat"] - walls[j]["x_hat"]
+        dz = walls[j + 1]["z_hat"] - walls[j]["z_hat"]
+        chk.append((f"w[{j}]", cl["w_hat"] - math.hypot(dx, dz)))
+        D = walls[j]["phi"] - walls[j + 1]["phi"]
+        chk.append((f"kappa[{j}]", cl["kappa_hat"] - a * 2 * math.sin(D / 2) / cl["w_hat"]))
+    G, Fx, Fz, mu = c["G"], c["Fx"], c["Fz"], c["mu"]
+    A_tot = sum(x["area_hat"] for x in cells) * a
+    chk.append(("balance_fx", o["reaction"]["force_x_hat"] + Fx))
+    chk.append(("balance_fz", o["reaction"]["force_z_hat"] - (-Fz + G * A_tot)))
+    if G == 0:
+        # couple: M = μ̂ L_L, over Ȳ L_L, minus the end force's moment about the clamp
+        cx, cz = o["tip_x_hat"], o["tip_z_hat"]
+        chk.append(("balance_couple", o["reaction"]["couple_hat"]
+                    - (mu - (cx * Fz - cz * Fx) / a)))
+    if c.get("asym") is None and mu == 0 and G == 0 and Fx == 0 and Fz == 0:
+        # a top/bottom-symmetric cell: the chain is mirror-symmetric, no rotation
+        chk.append(("symmetric_rotation", o["rotation"]))
+        chk.append(("symmetric_tip_z", o["tip_z_hat"]))
+    if (c.get("asym") is None and c["shared"] == "double" and G == 0 and Fx == 0 and Fz == 0
+            and N > 1):
+        # a uniform double-walled chain: N identical cells
+        for j in range(1, N):
+            for k in ("w_hat", "area_hat", "kappa_hat", "strain_max"):
+                chk.append((f"uniform_{k}[{j}]", cells[j][k] - cells[0][k]))
+    est = o.get("error_estimate", 0.0) or 0.0
+    lim = max(tol, 100 * est)
+    for name, v in chk:
+        if not abs(v) <= lim:
+            bad.append(f"{name}: {v:.3e}")
+    return bad
+
+
+def turgor_cmd(c):
+    if c.get("config"):
+        base = [TURGOR, "chain", "--config", c["config"]]
+    else:
+        base = [TURGOR, "chain", "--cells", str(c["N"]), "--aspect", repr(c["aspect"]),
+                "--bending", repr(c["bending"]), "--theta", repr(c["theta"]),
+                "--pressure", repr(c["P"]), f"--moment={c['mu']!r}",
+                f"--gravity={c['G']!r}", "--shared-walls", c["shared"],
+                "--natural", c["natural"]]
+    return base + ["--format", "json", "--error-tol", "1e-10", "--quiet"]
+
+
+def peer_cmd(c, tol, sign=1.0):
+    cmd = [PY, PEER, "--cells", str(c["N"]), "--aspect", repr(c["aspect"]),
+           "--bending", repr(c["bending"]), "--theta", repr(c["theta"]),
+           "--pressure", repr(c["P"]), f"--moment={sign * c['mu']!r}",
+           f"--gravity={sign * c['G']!r}", "--shared-walls", c["shared"],
+           "--natural", c["natural"], "--tol", repr(tol)]
+    if c.get("asym"):
+        cmd += ["--asym", ",".join(f"{k}={v!r}" for k, v in c["asym"].items())]
+    if c["Fx"] or c["Fz"]:
+        cmd += [f"--end-force={c['Fx']!r},{c['Fz']!r}"]
+    return cmd
+
+
+def write_config(c, path):
+    """The peer's symmetric_cell(aspect, bending, theta, asym) in SI numbers with
+    L̄ = 1 m, Ȳ = 1 N/m: top E = Y₊/h₊, h₊, L₊, Θ₊ (likewise bottom), E_L h_L = 1,
+    L_L = 𝒜; p = 𝒫 (Pa), couple = μ̂ L_L (N), force = F̂ (N/m), g = 1, ρ_c = 𝒢."""
+    r = {"R_E": 1.0, "R_h": 1.0, "R_L": 1.0, "R_Theta": 1.0}
+    r.update(c.get("asym") or {})
+    bending, theta = c["bending"], c["theta"]
+    lp = 2 / (1 + r["R_L"])
+    lm = r["R_L"] * lp
+    hp = math.sqrt(24 * bending / (1 / lp ** 2 + r["R_h"] ** 2 / lm ** 2))
+    hm = r["R_h"] * hp
+    yp = 2 / (1 + r["R_E"] * r["R_h"])
+    ym = r["R_E"] * r["R_h"] * yp
+    tp = 2 * theta / (1 + r["R_Theta"])
+    tm = r["R_Theta"] * tp
+    s = (f'[chain]\ncells = {c["N"]}\nshared_walls = "{c["shared"]}"\n'
+         f'natural = "{c["natural"]}"\n\n'
+         f"[top]\nE = {yp / hp!r}\nh = {hp!r}\nL = {lp!r}\ntheta = {tp!r}\n\n"
+         f"[bottom]\nE = {ym / hm!r}\nh = {hm!r}\nL = {lm!r}\ntheta = {tm!r}\n\n"
+         f"[lateral]\nE = 100.0\nh = 0.01\nL = {c['aspect']!r}\n\n"
+         f"[load]\np = {c['P']!r}\ncouple = {c['mu'] * c['aspect']!r}\n"
+         f"force_x = {float(c['Fx'])!r}\nforce_z = {float(c['Fz'])!r}\n")
+    if c["G"]:
+        s += f"\n[gravity]\ng = 1.0\ncontent_density = {c['G']!r}\n"
+    with open(path, "w") as f:
+        f.write(s)
+
+
+def loguni(rng, lo, hi):
+    return math.exp(rng.uniform(math.log(lo), math.log(hi)))
+
+
+def draw(rng, kind, idx):
+    c = {"id": f"{kind}{idx:03d}", "kind": kind,
+         "N": rng.randint(1, 5),
+         "shared": rng.choice(["double", "single"]),
+         "natural": rng.choice(["flaccid", "straight"]),
+         "aspect": round(rng.uniform(0.3, 1.0), 6),
+         "bending": float(f"{loguni(rng, 1e-5, 1e-3):.6g}"),
+         "theta": round(rng.uniform(0.5, math.pi / 2), 6),
+         "P": float(f"{loguni(rng, 1e-4, 0.3):.6g}"),
+         "mu": 0.0, "G": 0.0, "Fx": 0.0, "Fz": 0.0, "asym": None}
+    if rng.random() < 0.5:
+        c["mu"] = round(rng.uniform(-3e-3, 3e-3), 9)
+    if kind == "sym" and rng.random() < 1 / 3:
+        c["G"] = float(f"{rng.uniform(0, 1e-3):.6g}")
+    if kind in ("asym", "force") and (kind == "asym" or rng.random() < 0.5):
+        while True:
+            a = {"R_E": round(loguni(rng, 0.5, 2.0), 6), "R_h": round(rng.uniform(0.8, 1.25), 6),
+                 "R_L": round(rng.uniform(0.8, 1.25), 6),
+                 "R_Theta": round(rng.uniform(0.7, 1.4), 6)}
+            tp = 2 * c["theta"] / (1 + a["R_Theta"])
+            if max(tp, a["R_Theta"] * tp) <= math.pi / 2:
+                break
+        c["asym"] = a
+    if kind == "force":
+        c["Fx"] = round(rng.uniform(-3e-4, 3e-4), 9)
+        c["Fz"] = round(rng.uniform(-3e-4, 3e-4), 9)
+    if kind in ("asym", "force"):
+        c["config"] = os.path.join(OUT, "configs", f"{c['id']}.toml")
+        write_config(c, c["config"])
+    return c
+
+
+def one_case(c):
+    trec, tout = run(turgor_cmd(c), 300)
+    prec, pout = run(peer_cmd(c, PEER_TOL), 900)
+    rec = {"case": c, "turgor": trec, "peer": prec, "flags": []}
+    if tout is not None:
+        rec["error_estimate"] = tout.get("error_estimate")
+        rec["checks"] = physical_checks(tout, c)
+        if rec["checks"]:
+            rec["flags"].append("TURGOR_CHECK")
+    if not trec["ok"]:
+        crash = "panicked" in trec["stderr"] or (isinstance(trec["rc"], int) and trec["rc"] < 0)
+        rec["flags"].append("TURGOR_CRASH" if crash else
+                            "TURGOR_FAIL" + ("_PEER_OK" if prec["ok"] else "_PEER_FAIL"))
+    if tout is not None and pout is not None:
+        cmp = compare(tout, pout)
+        cmp["threshold"] = max(1e-7, 100 * (rec["error_estimate"] or 0.0))
+        rec["compare"] = cmp
+        if cmp["nonfinite"] or cmp["missing_in_turgor"] or cmp["max_diff"] > cmp["threshold"]:
+            rec["flags"].append("DISAGREEMENT")
+    return rec
+
+
+def main():
+    global TURGOR, PY, OUT
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cases", type=int, nargs=3, default=[80, 10, 5],
+                    metavar=("SYMMETRIC", "ASYMMETRIC", "FORCE"))
+    ap.add_argument("--seed", type=int, default=16)
+    ap.add_argument("--turgor", default=os.path.join(ROOT, "target", "release", "turgor"))
+    ap.add_argument("--python", default=sys.executable, help="python with scipy, for the peer")
+    ap.add_argument("--out", default=os.path.join(ROOT, "target", "chain-census"))
+    a = ap.parse_args()
+    TURGOR, PY, OUT = a.turgor, a.python, a.out
+    os.makedirs(os.path.join(OUT, "configs"), exist_ok=True)
+    rng = random.Random(a.seed)
+    n_sym, n_asym, n_force = a.cases
+    cases = [draw(rng, "sym", i) for i in range(n_sym)]
+    cases += [draw(rng, "asym", i) for i in range(n_asym)]
+    cases += [draw(rng, "force", i) for i in range(n_force)]
+    recs = []
+    with open(os.path.join(OUT, "results.jsonl"), "w") as f:
+        for c in cases:
+            r = one_case(c)
+            recs.append(r)
+            f.write(json.dumps(r) + "\n")
+            f.flush()
+            cm = r.get("compare", {})
+            print(f"{c['id']}: N={c['N']} {c['shared']} {c['natural']} G={c['G']} mu={c['mu']} "
+                  f"F=({c['Fx']}, {c['Fz']}) max diff {cm.get('max_diff', float('nan')):.1e} "
+                  f"({cm.get('key')}) {' '.join(r['flags'])}", file=sys.stderr, flush=True)
+    compared = [r for r in recs if "compare" in r]
+    both_fail = [r for r in recs if "TURGOR_FAIL_PEER_FAIL" in r["flags"]]
+    bad = [r for r in recs if set(r["flags"]) - {"TURGOR_FAIL_PEER_FAIL"}]
+    print(f"{len(recs)} cases: {len(compared)} compared, worst difference "
+          f"{max((r['compare']['max_diff'] for r in compared), default=float('nan')):.1e}; "
+          f"{len(both_fail)} fail in both codes; {len(bad)} flagged")
+    for r in bad:
+        print(f"  {r['case']['id']} {r['flags']}\n    turgor: {r['turgor']['cmd']}\n"
+              f"    peer:   {r['peer']['cmd']}")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
