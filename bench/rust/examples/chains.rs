@@ -1,8 +1,10 @@
 //! Chain benchmarks (issue 16), single-threaded, best of a few runs of each case in one
 //! process (ratios from one run; the machine is noisy):
 //!
-//! * `scaling`: a uniform 100-cell chain (double shared walls) from flaccid to 𝒫 = 0.1 with
-//!   its error estimate, and 1000 cells (the cost should stay linear in N);
+//! * `scaling`: a uniform 100-cell chain (double shared walls) at 𝒫 = 0.1 with its error
+//!   estimate, and 1000 cells (the cost should stay linear in N): by `solve_chain`, which
+//!   starts a uniform chain from its periodic cell, and by `sweep_chain` to the one pressure,
+//!   which follows the continuation path from the flaccid chain (as a non-uniform chain);
 //! * `peer`: the cases `bench/chain/run` also gives to the scipy peer
 //!   (`bench/peer/chain_peer.py`): the §V device (E = 0.8 MPa, single shared walls) at
 //!   Δp = 8 kPa and the symmetric cell (𝒜 = 1/2, ℬ = 10⁻⁴, Θ = π/4, double shared walls) at
@@ -10,7 +12,7 @@
 //!
 //! `cargo run --release --example chains -- scaling|peer [error_tol]` prints one JSON object.
 use std::time::Instant;
-use turgor::chain::{solve_chain, Chain, ChainEquilibrium, ChainLoad, SharedWalls};
+use turgor::chain::{solve_chain, sweep_chain, Chain, ChainEquilibrium, ChainLoad, SharedWalls};
 use turgor::{Cell, Natural, SolveOptions};
 
 fn best<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
@@ -59,13 +61,34 @@ fn main() {
             let load = ChainLoad::uniform(n, 0.1);
             best(runs, || solve_chain(&chain, &load, &opts).unwrap())
         };
+        let path = |n: usize, runs: usize| {
+            let chain = Chain::uniform(&cell, n, SharedWalls::Double, Natural::Flaccid).unwrap();
+            let p = cell.pressure_from_hat(0.1);
+            best(runs, || {
+                let mut out = None;
+                sweep_chain(&chain, &[p], &ChainLoad::uniform(n, 0.0), &opts, |row| {
+                    out = Some(row?);
+                    Ok(())
+                })
+                .unwrap();
+                out.expect("one row")
+            })
+        };
         let (t100, e100) = uniform(100, 3);
         let (t1000, e1000) = uniform(1000, 1);
+        let (p100, f100) = path(100, 3);
+        let (p1000, f1000) = path(1000, 1);
+        let entry = |t: f64, e: &ChainEquilibrium| {
+            serde_json::json!({"seconds": t, "nodes": e.nodes, "error_estimate": e.error_estimate})
+        };
         serde_json::json!({
             "error_tol": error_tol,
-            "uniform_100": {"seconds": t100, "nodes": e100.nodes, "error_estimate": e100.error_estimate},
-            "uniform_1000": {"seconds": t1000, "nodes": e1000.nodes, "error_estimate": e1000.error_estimate},
+            "uniform_100": entry(t100, &e100),
+            "uniform_1000": entry(t1000, &e1000),
             "ratio_1000_100": t1000 / t100,
+            "path_100": entry(p100, &f100),
+            "path_1000": entry(p1000, &f1000),
+            "path_ratio_1000_100": p1000 / p100,
         })
     } else {
         let device = turgor::paper::actuator_cell(0.8e6);

@@ -368,3 +368,72 @@ fn sixth_order_outputs_are_within_their_estimate_and_agree_with_fourth_order() {
     }
     assert!(sixth.error_estimate < fourth.error_estimate);
 }
+
+/// A uniform chain under a uniform pressure is solved from its periodic cell copied along it
+/// (`solve_chain`); `sweep_chain` to the same pressure follows the continuation from the
+/// flaccid chain instead. Two routes, other meshes, one state: every output agrees within the
+/// two error estimates — the §V device's 4-cell chain (single shared walls, whose end cells
+/// differ from the periodic one), an asymmetric cell's single-walled 3-cell chain with
+/// straight natural walls, and one with double walls under gravity and a couple (loads
+/// applied after the pressure in both routes).
+#[test]
+fn a_uniform_chain_from_its_periodic_cell_is_the_chain_from_flaccid() {
+    let device = turgor::paper::actuator_cell(0.8e6);
+    let (_, asym) = asymmetric()[0];
+    let gravity = Gravity {
+        acceleration: 1.0,
+        // 𝒢 = ρ_c g L̄²/Ȳ = 3e-4
+        content_density: 3e-4 * asym.mean_stretching_modulus() / asym.mean_length().powi(2),
+        wall_density: 0.0,
+    };
+    let cases = [
+        (
+            device,
+            4,
+            SharedWalls::Single,
+            Natural::Flaccid,
+            ChainLoad::uniform(4, 8e3),
+        ),
+        (
+            asym,
+            3,
+            SharedWalls::Single,
+            Natural::Straight,
+            load(&asym, 3, 0.05, 0.0),
+        ),
+        (
+            asym,
+            3,
+            SharedWalls::Double,
+            Natural::Flaccid,
+            ChainLoad {
+                gravity,
+                ..load(&asym, 3, 0.05, 2e-3)
+            },
+        ),
+    ];
+    let opts = SolveOptions::default();
+    for (cell, n, shared, natural, load) in cases {
+        let chain = Chain::uniform(&cell, n, shared, natural).unwrap();
+        let tiled = solve_chain(&chain, &load, &opts).unwrap();
+        let mut swept = None;
+        let others = ChainLoad {
+            pressures: vec![0.0; n],
+            ..load.clone()
+        };
+        turgor::chain::sweep_chain(&chain, &load.pressures[..1], &others, &opts, |row| {
+            swept = Some(row?);
+            Ok(())
+        })
+        .unwrap();
+        let swept = swept.unwrap();
+        let d = distance(&tiled, &swept);
+        let bound = tiled.error_estimate + swept.error_estimate + 1e-12;
+        assert!(
+            d <= bound,
+            "{n} cells, {shared} walls: the two routes differ by {d:e} (estimates {:e}, {:e})",
+            tiled.error_estimate,
+            swept.error_estimate
+        );
+    }
+}

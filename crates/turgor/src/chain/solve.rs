@@ -6,7 +6,7 @@ use super::model::{ChainDatum, ChainDerivative, ChainLoads, ChainModel, WallGeom
 use super::outputs::{
     cell_areas, lobatto_data, measures, solution_data, ChainEquilibrium, Measures,
 };
-use super::start::{chain_model, flaccid_chain};
+use super::start::{chain_model, flaccid_chain, periodic_chain, tiled_chain};
 use super::{Chain, ChainLoad};
 use crate::closure::Natural;
 use crate::error::{ConvergenceError, Error, InputError};
@@ -318,20 +318,16 @@ fn flaccid(
     })
 }
 
-/// Whether a chain's outputs come from the 6th-order scheme: unless `opts` asks for the
-/// 4th-order one ([`crate::Order::Fourth`]). Unlike the single cell's [`crate::Order::Auto`]
-/// (4th order for `error_tol ≥ 3e-8`), chains take the 6th order at every tolerance: the §V
-/// device's 4-cell chain at 8 kPa, MIRK6 on the adapted meshes and one bisected re-solve (888
-/// nodes), has an estimate of 1.1e-10 at every `error_tol` from 1e-6 to 1e-9, where the
-/// 4th-order scheme needs 888, 1768 and 3528 nodes for 2.0e-7, 1.3e-8 and 8.2e-10.
-fn sixth_order(opts: &SolveOptions) -> bool {
-    opts.order != crate::Order::Fourth
-}
-
 /// The reported equilibrium at a converged state of `model` (its linearization `lin`), from
-/// the 6th-order scheme (MIRK6 on the adapted meshes, from the 4th-order solution) unless
-/// `opts` asks for the 4th-order one ([`sixth_order`]): the meshes bisected until the error
-/// estimate meets `opts.error_tol`.
+/// the 6th-order scheme (MIRK6 on the adapted meshes, from the 4th-order solution) where
+/// [`SolveOptions::sixth_order`] says (the single cell's rule: below an `error_tol` of
+/// [`crate::solve::SIXTH_ORDER_BELOW`] unless `opts` fixes the order), else the 4th-order one: the
+/// meshes bisected until the error estimate meets `opts.error_tol`. (The §V device's 4-cell
+/// chain at 8 kPa, whose 4th-order meshes have 448 nodes: at `error_tol` 1e-6 the 4th order
+/// meets it with one bisection, 2.0e-7 on 888 nodes, in 32 % fewer instructions than the
+/// 6th's 1.1e-10 on as many; at 1e-7 it needs a second bisection, 1.3e-8 on 1768 nodes, 8 %
+/// more than the 6th order; the symmetric 4-cell chain at 𝒫 = 0.1 meets 1e-7 with one, 35 %
+/// fewer.)
 fn evaluate(
     chain: &Chain,
     model: &ChainModel,
@@ -339,7 +335,7 @@ fn evaluate(
     lin: &MultiLinearization,
     opts: &SolveOptions,
 ) -> Result<ChainEquilibrium, Error> {
-    if sixth_order(opts) {
+    if opts.sixth_order() {
         let sopts = solver_options(opts, chain.len());
         let (s6, mut l6) =
             solve_multi_fixed_mesh::<Mirk6, _>(model, sol.clone(), &sopts).map_err(|cause| {
@@ -507,7 +503,56 @@ pub(super) fn loaded_chain(
     load.validate(chain.len())?;
     opts.validate()?;
     let target = chain_model(chain, load)?;
-    let base = with(&target, vec![0.0; chain.len()], [0.0; 5]);
+    let pressurized = with(&target, target.loads.pressures.clone(), [0.0; 5]);
+    let (mut sol, mut lin, at, solved_to_tol) =
+        match from_periodic_cell(chain, load, &pressurized, opts) {
+            Some((sol, lin)) => (sol, lin, pressurized, true),
+            None => {
+                let (sol, lin, at) = pressure_path(chain, &target, opts)?;
+                (sol, lin, at, false)
+            }
+        };
+    let loaded = end_loads(&target).iter().any(|v| *v != 0.0);
+    if loaded {
+        (sol, lin) = apply_loads(&at, &target, &sol, Some(lin), opts)?;
+    }
+    if loaded || !solved_to_tol {
+        (sol, lin) = finish(&target, sol, lin, opts, chain.len())?;
+    }
+    Ok((target, sol, lin))
+}
+
+/// A uniform chain under a uniform pressure, solved from its periodic cell's state
+/// ([`periodic_chain`], solved as a chain of one cell) copied along it ([`tiled_chain`]):
+/// one Newton solve of the whole chain (meshes refined to `opts.tol`) instead of a
+/// continuation from the flaccid chain. `None` if the chain is not uniform, or the periodic
+/// cell or the Newton solve from it fails (the caller then continues from the flaccid chain).
+fn from_periodic_cell(
+    chain: &Chain,
+    load: &ChainLoad,
+    pressurized: &ChainModel,
+    opts: &SolveOptions,
+) -> Option<(MultiSolution, MultiLinearization)> {
+    let p = *load.pressures.first()?;
+    if p <= 0.0 || load.pressures.iter().any(|q| *q != p) {
+        return None;
+    }
+    let one = periodic_chain(chain)?;
+    let (_, cell, _) = loaded_chain(&one, &ChainLoad::uniform(1, p), opts).ok()?;
+    let guess = tiled_chain(&cell, chain.len());
+    solve_multi_linearized(pressurized, guess, &solver_options(opts, chain.len()), None)
+        .ok()
+        .filter(|(sol, _)| admissible(pressurized, sol))
+}
+
+/// From the flaccid chain along the pressures `λ · target's` (λ from 0 to the largest
+/// pressure): the state there on the path's meshes, its linearization and the model solved.
+fn pressure_path(
+    chain: &Chain,
+    target: &ChainModel,
+    opts: &SolveOptions,
+) -> Result<(MultiSolution, MultiLinearization, ChainModel), Error> {
+    let base = with(target, vec![0.0; chain.len()], [0.0; 5]);
     let (mut sol, mut lin) = flaccid(chain, &base, opts)?;
     let scale = target.loads.pressures.iter().copied().fold(0.0, f64::max);
     let mut at = base.clone();
@@ -536,11 +581,7 @@ pub(super) fn loaded_chain(
         })?;
         at = family.problem(scale);
     }
-    if end_loads(&target).iter().any(|v| *v != 0.0) {
-        (sol, lin) = apply_loads(&at, &target, &sol, Some(lin), opts)?;
-    }
-    let (sol, lin) = finish(&target, sol, lin, opts, chain.len())?;
-    Ok((target, sol, lin))
+    Ok((sol, lin, at))
 }
 
 /// The end couple `λ` (the model's `M/(Ȳ L̄)`) at the other loads of `base`: the family of a
@@ -705,5 +746,77 @@ impl ChainEquilibrium {
                 [t[0] + ds.globals[4 * i], t[1] + ds.globals[4 * i + 1]]
             }),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::chain::SharedWalls;
+    use crate::walls::Cell;
+
+    fn start(chain: &Chain, p: f64) -> Option<(MultiSolution, MultiLinearization)> {
+        let load = ChainLoad::uniform(chain.len(), p);
+        let target = chain_model(chain, &load).unwrap();
+        let pressurized = with(&target, target.loads.pressures.clone(), [0.0; 5]);
+        from_periodic_cell(chain, &load, &pressurized, &SolveOptions::default())
+    }
+
+    /// A double-walled chain's periodic cell is exactly each of its cells: the copies of its
+    /// state are the chain's solution (Newton moves no lateral wall by more than its own
+    /// convergence), and the cells are turned by the periodic cell's `2φ` one after another.
+    #[test]
+    fn the_copied_periodic_cell_solves_a_double_walled_chain() {
+        let cell = Cell::symmetric(0.5, 1e-4, 0.6).unwrap();
+        let asym = Cell {
+            bottom: crate::walls::SurfaceWall {
+                thickness: 1.3 * cell.bottom.thickness,
+                ..cell.bottom
+            },
+            ..cell
+        };
+        let chain = Chain::uniform(&asym, 5, SharedWalls::Double, Natural::Flaccid).unwrap();
+        let p = asym.pressure_from_hat(0.05);
+        let one = periodic_chain(&chain).unwrap();
+        assert_eq!(one.walls, vec![chain.walls[0]; 2]);
+        let (_, cell_state, _) =
+            loaded_chain(&one, &ChainLoad::uniform(1, p), &SolveOptions::default()).unwrap();
+        let guess = tiled_chain(&cell_state, 5);
+        let (sol, _) = start(&chain, p).expect("the periodic start succeeds");
+        let phi1 = cell_state.globals[6];
+        assert!(phi1.abs() > 1e-3, "the asymmetric cell bends: φ₁ = {phi1}");
+        for i in 1..=5 {
+            let (g, s) = (
+                &guess.globals[4 * i..4 * i + 4],
+                &sol.globals[4 * i..4 * i + 4],
+            );
+            assert!((g[2] - i as f64 * phi1).abs() < 1e-14);
+            for (a, b) in g.iter().zip(s) {
+                assert!((a - b).abs() < 1e-9, "wall {i}: {g:?} against {s:?}");
+            }
+        }
+    }
+
+    /// The periodic start is taken for single shared walls too (the §V device), and not for
+    /// a chain that is not uniform: other cells, other pressures, or one cell.
+    #[test]
+    fn the_periodic_start_is_taken_for_uniform_chains_only() {
+        let device = crate::paper::actuator_cell(0.8e6);
+        let chain = Chain::uniform(&device, 4, SharedWalls::Single, Natural::Flaccid).unwrap();
+        let one = periodic_chain(&chain).unwrap();
+        assert_eq!(one.walls[0].thickness, 0.5 * chain.walls[1].thickness);
+        assert!(start(&chain, 8e3).is_some());
+        let mut other = chain.clone();
+        other.cells[2].top.thickness *= 1.1;
+        assert!(periodic_chain(&other).is_none());
+        let mut load = ChainLoad::uniform(4, 8e3);
+        load.pressures[3] = 7e3;
+        let target = chain_model(&chain, &load).unwrap();
+        let pressurized = with(&target, target.loads.pressures.clone(), [0.0; 5]);
+        assert!(
+            from_periodic_cell(&chain, &load, &pressurized, &SolveOptions::default()).is_none()
+        );
+        let single = Chain::uniform(&device, 1, SharedWalls::Single, Natural::Flaccid).unwrap();
+        assert!(periodic_chain(&single).is_none());
     }
 }

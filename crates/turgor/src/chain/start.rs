@@ -8,7 +8,7 @@
 //! arcs' (`natural = flaccid`) this is the chain's stress-free state; with straight walls it
 //! is the first guess of a Newton solve.
 
-use super::model::{ChainLoads, ChainModel, ChainRod, ChainWall, ROD_STATES};
+use super::model::{ChainLoads, ChainModel, ChainRod, ChainWall, NX, NZ, ROD_STATES};
 use super::{Chain, ChainLoad};
 use crate::error::{Error, InputError};
 use crate::flaccid::{flaccid_state, natural_curvatures, sinc};
@@ -165,4 +165,64 @@ pub(crate) fn flaccid_chain(
         phi = next_phi;
     }
     Ok(MultiSolution::new(segments, globals))
+}
+
+/// The periodic cell of a uniform chain of at least two cells, as a chain of one cell: its
+/// cell, between two halves of its shared wall (each cell of a periodic row owns half of each
+/// wall it shares: a double shared wall's half is an end wall, a single one's half its
+/// thickness). `None` unless all cells are alike, the end walls alike and the shared walls
+/// alike. Under a uniform pressure the chain's interior cells are this cell's copies, exactly
+/// for double shared walls (docs/model.md §8.6), and approach it away from the ends for
+/// single ones: the start of [`tiled_chain`].
+pub(crate) fn periodic_chain(chain: &Chain) -> Option<Chain> {
+    let n = chain.len();
+    let (first, end, inner) = (chain.cells.first()?, chain.walls[0], *chain.walls.get(1)?);
+    let uniform = n >= 2
+        && chain.cells.iter().all(|c| c == first)
+        && chain.walls[n] == end
+        && chain.walls[1..n].iter().all(|w| *w == inner);
+    let half = crate::walls::LateralWall {
+        thickness: 0.5 * inner.thickness,
+        ..inner
+    };
+    uniform.then(|| Chain {
+        cells: vec![*first],
+        walls: vec![half, half],
+    })
+}
+
+/// The state of a uniform `n`-cell chain made of copies of the one-cell chain's state `one`
+/// (on its meshes): cell `j` is cell 1 turned by `j φ₁` (φ₁ its right wall's tilt) about its
+/// left wall's centre — positions, tangent angles and forces turned, moments and wall lengths
+/// as they are; the clamp's reaction is cell 1's.
+pub(crate) fn tiled_chain(one: &MultiSolution, n: usize) -> MultiSolution {
+    let g = &one.globals;
+    let (dc, phi1, t1) = ([g[4], g[5]], g[6], g[7]);
+    let mut globals = Vec::with_capacity(4 * (n + 1));
+    globals.extend_from_slice(&g[..4]);
+    let mut segments = Vec::with_capacity(2 * n);
+    for j in 0..n {
+        let rho = j as f64 * phi1;
+        let (s, c) = rho.sin_cos();
+        let turn = |v: &[f64]| [c * v[0] - s * v[1], s * v[0] + c * v[1]];
+        for rod in &one.segments[..2] {
+            let mut y = rod.y.clone();
+            for node in y.chunks_exact_mut(ROD_STATES) {
+                let [x, z] = turn(&node[..2]);
+                let [nx, nz] = turn(&node[NX..NZ + 1]);
+                node[0] = x;
+                node[1] = z;
+                node[2] += rho;
+                node[NX] = nx;
+                node[NZ] = nz;
+            }
+            segments.push(
+                Solution::guess(rod.x.clone(), y, vec![], ROD_STATES)
+                    .expect("a solved chain's meshes are valid"),
+            );
+        }
+        let [dx, dz] = turn(&dc);
+        globals.extend_from_slice(&[dx, dz, rho + phi1, t1]);
+    }
+    MultiSolution::new(segments, globals)
 }
