@@ -2,9 +2,9 @@
 //! process (ratios from one run; the machine is noisy):
 //!
 //! * `scaling`: a uniform 100-cell chain (double shared walls) at 𝒫 = 0.1 with its error
-//!   estimate, and 1000 cells (the cost should stay linear in N): by `solve_chain`, which
-//!   starts a uniform chain from its periodic cell, and by `sweep_chain` to the one pressure,
-//!   which follows the continuation path from the flaccid chain (as a non-uniform chain);
+//!   estimate, and 1000 cells (the cost should stay linear in N), best of 3 each: started from
+//!   its periodic cell (`solve_chain`, as a uniform chain is) and along the continuation from
+//!   the flaccid chain (`ChainStart::Flaccid`, as any other chain is);
 //! * `peer`: the cases `bench/chain/run` also gives to the scipy peer
 //!   (`bench/peer/chain_peer.py`): the §V device (E = 0.8 MPa, single shared walls) at
 //!   Δp = 8 kPa and the symmetric cell (𝒜 = 1/2, ℬ = 10⁻⁴, Θ = π/4, double shared walls) at
@@ -12,7 +12,9 @@
 //!
 //! `cargo run --release --example chains -- scaling|peer [error_tol]` prints one JSON object.
 use std::time::Instant;
-use turgor::chain::{solve_chain, sweep_chain, Chain, ChainEquilibrium, ChainLoad, SharedWalls};
+use turgor::chain::{
+    solve_chain, solve_chain_from, Chain, ChainEquilibrium, ChainLoad, ChainStart, SharedWalls,
+};
 use turgor::{Cell, Natural, SolveOptions};
 
 fn best<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
@@ -63,24 +65,16 @@ fn main() {
         };
         let path = |n: usize, runs: usize| {
             let chain = Chain::uniform(&cell, n, SharedWalls::Double, Natural::Flaccid).unwrap();
-            let p = cell.pressure_from_hat(0.1);
+            let load = ChainLoad::uniform(n, 0.1);
             best(runs, || {
-                let mut out = None;
-                sweep_chain(&chain, &[p], &ChainLoad::uniform(n, 0.0), &opts, |row| {
-                    out = Some(row?);
-                    Ok(())
-                })
-                .unwrap();
-                out.expect("one row")
+                solve_chain_from(&chain, &load, &opts, ChainStart::Flaccid).unwrap()
             })
         };
         let (t100, e100) = uniform(100, 3);
-        let (t1000, e1000) = uniform(1000, 1);
+        let (t1000, e1000) = uniform(1000, 3);
         let (p100, f100) = path(100, 3);
-        let (p1000, f1000) = path(1000, 1);
-        let entry = |t: f64, e: &ChainEquilibrium| {
-            serde_json::json!({"seconds": t, "nodes": e.nodes, "error_estimate": e.error_estimate})
-        };
+        let (p1000, f1000) = path(1000, 3);
+        let entry = |t: f64, e: &ChainEquilibrium| serde_json::json!({"seconds": t, "nodes": e.nodes, "error_estimate": e.error_estimate});
         serde_json::json!({
             "error_tol": error_tol,
             "uniform_100": entry(t100, &e100),

@@ -2,7 +2,10 @@
 
 use std::f64::consts::FRAC_PI_4;
 use turgor::chain::model::ChainDatum;
-use turgor::chain::{solve_chain, Chain, ChainEquilibrium, ChainLoad, Gravity, SharedWalls};
+use turgor::chain::{
+    solve_chain, solve_chain_from, Chain, ChainEquilibrium, ChainLoad, ChainStart, Gravity,
+    SharedWalls,
+};
 use turgor::{solve, Cell, Equilibrium, Load, Natural, SolveOptions, Variant};
 use turgor_bvp::multiseg::check_multi_jacobians;
 
@@ -370,12 +373,13 @@ fn sixth_order_outputs_are_within_their_estimate_and_agree_with_fourth_order() {
 }
 
 /// A uniform chain under a uniform pressure is solved from its periodic cell copied along it
-/// (`solve_chain`); `sweep_chain` to the same pressure follows the continuation from the
-/// flaccid chain instead. Two routes, other meshes, one state: every output agrees within the
-/// two error estimates — the §V device's 4-cell chain (single shared walls, whose end cells
-/// differ from the periodic one), an asymmetric cell's single-walled 3-cell chain with
-/// straight natural walls, and one with double walls under gravity and a couple (loads
-/// applied after the pressure in both routes).
+/// (`solve_chain`); `ChainStart::Flaccid` follows the continuation from the flaccid chain
+/// instead. Two routes, one state: every output agrees within the two error estimates — the
+/// §V device's 4-cell chain (single shared walls, whose end cells differ from the periodic
+/// one), an asymmetric cell's single-walled 3-cell chain with straight natural walls, and one
+/// with double walls under gravity and a couple (loads applied after the pressure in both).
+/// A sweep of a uniform chain (the periodic cell's path, each row from its copies) gives the
+/// continuation's states at each pressure.
 #[test]
 fn a_uniform_chain_from_its_periodic_cell_is_the_chain_from_flaccid() {
     let device = turgor::paper::actuator_cell(0.8e6);
@@ -413,27 +417,49 @@ fn a_uniform_chain_from_its_periodic_cell_is_the_chain_from_flaccid() {
         ),
     ];
     let opts = SolveOptions::default();
-    for (cell, n, shared, natural, load) in cases {
-        let chain = Chain::uniform(&cell, n, shared, natural).unwrap();
-        let tiled = solve_chain(&chain, &load, &opts).unwrap();
-        let mut swept = None;
-        let others = ChainLoad {
-            pressures: vec![0.0; n],
-            ..load.clone()
-        };
-        turgor::chain::sweep_chain(&chain, &load.pressures[..1], &others, &opts, |row| {
-            swept = Some(row?);
-            Ok(())
-        })
-        .unwrap();
-        let swept = swept.unwrap();
-        let d = distance(&tiled, &swept);
-        let bound = tiled.error_estimate + swept.error_estimate + 1e-12;
+    let agree = |a: &ChainEquilibrium, b: &ChainEquilibrium, what: &str| {
+        let d = distance(a, b);
+        let bound = a.error_estimate + b.error_estimate + 1e-12;
         assert!(
             d <= bound,
-            "{n} cells, {shared} walls: the two routes differ by {d:e} (estimates {:e}, {:e})",
-            tiled.error_estimate,
-            swept.error_estimate
+            "{what}: the two routes differ by {d:e} (estimates {:e}, {:e})",
+            a.error_estimate,
+            b.error_estimate
+        );
+    };
+    for (cell, n, shared, natural, load) in cases {
+        let chain = Chain::uniform(&cell, n, shared, natural).unwrap();
+        let periodic = solve_chain(&chain, &load, &opts).unwrap();
+        let flaccid = solve_chain_from(&chain, &load, &opts, ChainStart::Flaccid).unwrap();
+        agree(&periodic, &flaccid, &format!("{n} cells, {shared} walls"));
+    }
+    let chain = Chain::uniform(&device, 3, SharedWalls::Single, Natural::Flaccid).unwrap();
+    let pressures = [0.0, 2e3, 8e3];
+    let mut rows = vec![];
+    turgor::chain::sweep_chain(
+        &chain,
+        &pressures,
+        &ChainLoad::uniform(3, 0.0),
+        &opts,
+        |row| {
+            rows.push(row?);
+            Ok(())
+        },
+    )
+    .unwrap();
+    assert_eq!(rows.len(), 3);
+    for (row, p) in rows.iter().zip(pressures) {
+        let flaccid = solve_chain_from(
+            &chain,
+            &ChainLoad::uniform(3, p),
+            &opts,
+            ChainStart::Flaccid,
+        )
+        .unwrap();
+        agree(
+            row,
+            &flaccid,
+            &format!("the device's 3-cell sweep at {p} Pa"),
         );
     }
 }

@@ -6,8 +6,9 @@
 //! cells' contents through hydrostatics (and optionally on the walls). Nothing is reduced by
 //! symmetry: the `2N` surface walls are rods on their own adaptive meshes, coupled through the
 //! lateral walls' unknowns and balances ([`model::ChainModel`], a
-//! [`turgor_bvp::multiseg`] problem). [`solve_chain`] continues from the stress-free flaccid
-//! chain in pressure, then in the end loads and gravity, and reports the outputs of
+//! [`turgor_bvp::multiseg`] problem). [`solve_chain`] starts a uniform chain from its
+//! periodic cell copied along it, any other by continuation from the stress-free flaccid chain
+//! in pressure ([`ChainStart`]), then continues in the end loads and gravity, and reports the outputs of
 //! `docs/model.md` §8.5 with an error estimate ([`ChainEquilibrium`]). [`trace_couple`]
 //! follows a chain's branch through folds in its end couple.
 
@@ -20,7 +21,7 @@ pub mod studies;
 mod trace;
 
 pub use outputs::{CellOutputs, ChainEquilibrium, Reaction, RodProfile, WallOutputs};
-pub use solve::{solve_chain, sweep_chain, ChainSensitivity};
+pub use solve::{solve_chain, solve_chain_from, sweep_chain, ChainSensitivity, ChainStart};
 pub use trace::{trace_couple, ChainFold, ChainTrace, ChainTracePoint};
 
 use crate::closure::Natural;

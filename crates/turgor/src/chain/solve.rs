@@ -481,14 +481,37 @@ fn apply_loads(
     })
 }
 
-/// Solve the chain under `load` (docs/model.md §8): from the flaccid chain, continuation in
-/// the pressures (all scaled together), then in the end loads and gravity.
+/// Where a chain's solve starts (docs/model.md §8.6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ChainStart {
+    /// A uniform chain under a uniform pressure from its periodic cell copied along it, any
+    /// other chain (or where that fails) from the flaccid chain.
+    #[default]
+    Auto,
+    /// Always the continuation from the flaccid chain in the pressures (the route of a
+    /// non-uniform chain; for comparisons and timings).
+    Flaccid,
+}
+
+/// Solve the chain under `load` (docs/model.md §8): its state at the pressures — a uniform
+/// chain's from its periodic cell, else by continuation from the flaccid chain in the
+/// pressures (all scaled together) — then continuation in the end loads and gravity.
 pub fn solve_chain(
     chain: &Chain,
     load: &ChainLoad,
     opts: &SolveOptions,
 ) -> Result<ChainEquilibrium, Error> {
-    let (target, sol, lin) = loaded_chain(chain, load, opts)?;
+    solve_chain_from(chain, load, opts, ChainStart::Auto)
+}
+
+/// [`solve_chain`] from the start `start`.
+pub fn solve_chain_from(
+    chain: &Chain,
+    load: &ChainLoad,
+    opts: &SolveOptions,
+    start: ChainStart,
+) -> Result<ChainEquilibrium, Error> {
+    let (target, sol, lin) = loaded_chain(chain, load, opts, start)?;
     evaluate(chain, &target, &sol, &lin, opts)
 }
 
@@ -498,20 +521,24 @@ pub(super) fn loaded_chain(
     chain: &Chain,
     load: &ChainLoad,
     opts: &SolveOptions,
+    start: ChainStart,
 ) -> Result<(ChainModel, MultiSolution, MultiLinearization), Error> {
     chain.validate()?;
     load.validate(chain.len())?;
     opts.validate()?;
     let target = chain_model(chain, load)?;
     let pressurized = with(&target, target.loads.pressures.clone(), [0.0; 5]);
-    let (mut sol, mut lin, at, solved_to_tol) =
-        match from_periodic_cell(chain, load, &pressurized, opts) {
-            Some((sol, lin)) => (sol, lin, pressurized, true),
-            None => {
-                let (sol, lin, at) = pressure_path(chain, &target, opts)?;
-                (sol, lin, at, false)
-            }
-        };
+    let periodic = match start {
+        ChainStart::Auto => from_periodic_cell(chain, load, &pressurized, opts),
+        ChainStart::Flaccid => None,
+    };
+    let (mut sol, mut lin, at, solved_to_tol) = match periodic {
+        Some((sol, lin)) => (sol, lin, pressurized, true),
+        None => {
+            let (sol, lin, at) = pressure_path(chain, &target, opts)?;
+            (sol, lin, at, false)
+        }
+    };
     let loaded = end_loads(&target).iter().any(|v| *v != 0.0);
     if loaded {
         (sol, lin) = apply_loads(&at, &target, &sol, Some(lin), opts)?;
@@ -538,7 +565,8 @@ fn from_periodic_cell(
         return None;
     }
     let one = periodic_chain(chain)?;
-    let (_, cell, _) = loaded_chain(&one, &ChainLoad::uniform(1, p), opts).ok()?;
+    let (_, cell, _) =
+        loaded_chain(&one, &ChainLoad::uniform(1, p), opts, ChainStart::Flaccid).ok()?;
     let guess = tiled_chain(&cell, chain.len());
     solve_multi_linearized(pressurized, guess, &solver_options(opts, chain.len()), None)
         .ok()
@@ -650,26 +678,102 @@ pub fn sweep_chain(
         profile: vec![1.0; n],
     };
     let loaded = end_loads(&template).iter().any(|v| *v != 0.0);
-    let mut row = |p: f64, sol: &MultiSolution, lin: &MultiLinearization| -> Result<(), Error> {
+    // One row's equilibrium from the chain's state at the pressure `p` (`at_tol`: already
+    // solved to `tol`).
+    let row = |p: f64,
+               sol: &MultiSolution,
+               lin: &MultiLinearization,
+               at_tol: bool|
+     -> Result<ChainEquilibrium, Error> {
         let at = family.problem(p);
         let target = with(&template, vec![p; n], end_loads(&template));
         let eq = if loaded {
             apply_loads(&at, &target, sol, None, opts)
                 .and_then(|(s, l)| finish(&target, s, l, opts, n))
                 .and_then(|(s, l)| evaluate(chain, &target, &s, &l, opts))
-        } else if opts.tol >= PATH_TOL {
+        } else if at_tol || opts.tol >= PATH_TOL {
             evaluate(chain, &at, sol, lin, opts)
         } else {
             to_tol(&at, sol.clone(), lin, opts, n)
                 .and_then(|(s, l)| evaluate(chain, &at, &s, &l, opts))
         };
-        on_row(eq)
+        eq
     };
-    let (start, start_lin) = flaccid(chain, &base, opts)?;
     let zeros = targets.iter().take_while(|p| **p == 0.0).count();
-    for _ in 0..zeros {
-        row(0.0, &start, &start_lin)?;
+    // The flaccid chain, and the rows at zero pressure from it.
+    let flaccid_start =
+        |on_row: &mut dyn FnMut(Result<ChainEquilibrium, Error>) -> Result<(), Error>| {
+            let (start, start_lin) = flaccid(chain, &base, opts)?;
+            for _ in 0..zeros {
+                on_row(row(0.0, &start, &start_lin, false))?;
+            }
+            Ok::<_, Error>((start, start_lin))
+        };
+    let failed = |e| {
+        convergence(
+            e,
+            "pressure 𝒫",
+            "a smaller pressure, a larger node budget (--max-nodes) or a looser tolerance (--tol)",
+        )
+        .unwrap_or_else(|c| c)
+    };
+    if let Some(one) = periodic_chain(chain) {
+        if zeros > 0 {
+            flaccid_start(&mut on_row)?;
+        }
+        if zeros == targets.len() {
+            return Ok(());
+        }
+        // A uniform chain: the periodic cell's path (a chain of one cell), each row the chain
+        // solved from the cell's state there copied along it (`from_periodic_cell`); a row
+        // where that fails is solved from the flaccid chain (`solve_chain`).
+        let one_base = with(
+            &chain_model(&one, &ChainLoad::uniform(1, 0.0))?,
+            vec![0.0],
+            [0.0; 5],
+        );
+        let one_family = PressureFamily {
+            base: one_base.clone(),
+            profile: vec![1.0],
+        };
+        let (start, start_lin) = flaccid(&one, &one_base, opts)?;
+        return multi_continuation(
+            &one_family,
+            start,
+            Some(start_lin),
+            0.0,
+            &targets[zeros..],
+            &pressure_options(opts, 1),
+            |idx, p, cell, cell_lin| {
+                let at = family.problem(p);
+                let cell_at_tol = if opts.tol < PATH_TOL {
+                    to_tol(&one_family.problem(p), cell.clone(), cell_lin, opts, 1)
+                        .ok()
+                        .map(|(s, _)| s)
+                } else {
+                    Some(cell.clone())
+                };
+                let solved = cell_at_tol.and_then(|c| {
+                    solve_multi_linearized(&at, tiled_chain(&c, n), &solver_options(opts, n), None)
+                        .ok()
+                        .filter(|(s, _)| admissible(&at, s))
+                });
+                match solved {
+                    Some((sol, lin)) => on_row(row(p, &sol, &lin, true)),
+                    None => {
+                        let load = ChainLoad {
+                            pressures: vec![pressures[zeros + idx]; n],
+                            ..loads.clone()
+                        };
+                        on_row(solve_chain(chain, &load, opts))
+                    }
+                }
+            },
+        )
+        .map(|_| ())
+        .map_err(failed);
     }
+    let (start, start_lin) = flaccid_start(&mut on_row)?;
     if zeros == targets.len() {
         return Ok(());
     }
@@ -680,17 +784,10 @@ pub fn sweep_chain(
         0.0,
         &targets[zeros..],
         &pressure_options(opts, chain.len()),
-        |_, p, sol, lin| row(p, sol, lin),
+        |_, p, sol, lin| on_row(row(p, sol, lin, false)),
     )
     .map(|_| ())
-    .map_err(|e| {
-        convergence(
-            e,
-            "pressure 𝒫",
-            "a smaller pressure, a larger node budget (--max-nodes) or a looser tolerance (--tol)",
-        )
-        .unwrap_or_else(|c| c)
-    })
+    .map_err(failed)
 }
 
 /// Exact derivatives of a chain's whole-chain outputs with respect to one load, in model units
@@ -779,8 +876,13 @@ mod tests {
         let p = asym.pressure_from_hat(0.05);
         let one = periodic_chain(&chain).unwrap();
         assert_eq!(one.walls, vec![chain.walls[0]; 2]);
-        let (_, cell_state, _) =
-            loaded_chain(&one, &ChainLoad::uniform(1, p), &SolveOptions::default()).unwrap();
+        let (_, cell_state, _) = loaded_chain(
+            &one,
+            &ChainLoad::uniform(1, p),
+            &SolveOptions::default(),
+            ChainStart::Flaccid,
+        )
+        .unwrap();
         let guess = tiled_chain(&cell_state, 5);
         let (sol, _) = start(&chain, p).expect("the periodic start succeeds");
         let phi1 = cell_state.globals[6];

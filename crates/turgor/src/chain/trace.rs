@@ -30,7 +30,7 @@
 use std::ops::ControlFlow;
 
 use super::outputs::{lobatto_data, measures};
-use super::solve::{admissible, loaded_chain, solver_options, CoupleFamily};
+use super::solve::{admissible, loaded_chain, solver_options, ChainStart, CoupleFamily};
 use super::{Chain, ChainEquilibrium, ChainLoad};
 use crate::error::{ConvergenceError, Error, InputError};
 use crate::folds::{trace_arclength_options, trace_outcome, FoldKind, TraceOptions, Vary};
@@ -113,7 +113,7 @@ pub fn trace_couple(
         )
         .into());
     }
-    let (model, start, _) = loaded_chain(chain, load, &opts.solve)?;
+    let (model, start, _) = loaded_chain(chain, load, &opts.solve, ChainStart::Auto)?;
     // λ is the model's M/(Ȳ L̄) = 𝒜 μ̂.
     let scale = chain.lateral_length() / chain.mean_length();
     let family = CoupleFamily { base: model };
