@@ -46,8 +46,8 @@ def test_chain_sweep_arrays():
 
 
 def test_chain_order_selects_the_scheme():
-    # MIRK6 (the default at the default error_tol 1e-9: order=6 or None) and the 4th-order outputs agree within their
-    # estimates; another order is an error naming it.
+    # MIRK6 (order=6, or None at the default error_tol 1e-9) and the 4th-order outputs agree
+    # within their estimates; another order is an error naming it.
     cell = turgor.Cell.symmetric(0.5, 1e-4, np.pi / 4)
     chain = turgor.Chain(cell, 2, shared_walls="single")
     six, four = chain.solve(0.1, couple=5e-4), chain.solve(0.1, couple=5e-4, order=4)
