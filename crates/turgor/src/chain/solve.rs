@@ -687,7 +687,7 @@ pub fn sweep_chain(
      -> Result<ChainEquilibrium, Error> {
         let at = family.problem(p);
         let target = with(&template, vec![p; n], end_loads(&template));
-        let eq = if loaded {
+        if loaded {
             apply_loads(&at, &target, sol, None, opts)
                 .and_then(|(s, l)| finish(&target, s, l, opts, n))
                 .and_then(|(s, l)| evaluate(chain, &target, &s, &l, opts))
@@ -696,8 +696,7 @@ pub fn sweep_chain(
         } else {
             to_tol(&at, sol.clone(), lin, opts, n)
                 .and_then(|(s, l)| evaluate(chain, &at, &s, &l, opts))
-        };
-        eq
+        }
     };
     let zeros = targets.iter().take_while(|p| **p == 0.0).count();
     // The flaccid chain, and the rows at zero pressure from it.
