@@ -113,7 +113,11 @@ pub fn trace_couple(
         )
         .into());
     }
-    let (model, start, _) = loaded_chain(chain, load, &opts.solve, ChainStart::Auto)?;
+    // From the flaccid chain, also for a uniform one: the count of unstable directions
+    // starts at 0 because the start is reached by continuation, which passes no fold (a
+    // uniform chain's start from its periodic cell is the same state wherever it has been
+    // compared, but is not reached along a path).
+    let (model, start, _) = loaded_chain(chain, load, &opts.solve, ChainStart::Flaccid)?;
     // λ is the model's M/(Ȳ L̄) = 𝒜 μ̂.
     let scale = chain.lateral_length() / chain.mean_length();
     let family = CoupleFamily { base: model };
