@@ -36,6 +36,14 @@ PEER_TOL = 1e-8
 TURGOR = PY = OUT = None  # set by main()
 
 
+def peer_module():
+    """bench/peer/chain_peer.py as a module (needs numpy and scipy, as the peer does)."""
+    if "chain_peer" not in sys.modules:
+        sys.path.insert(0, os.path.dirname(PEER))
+    import chain_peer
+    return chain_peer
+
+
 def run(cmd, timeout):
     t0 = time.perf_counter()
     try:
@@ -177,25 +185,22 @@ def peer_cmd(c, tol, sign=1.0):
 
 
 def write_config(c, path):
-    """The peer's symmetric_cell(aspect, bending, theta, asym) in SI numbers with
-    L̄ = 1 m, Ȳ = 1 N/m: top E = Y₊/h₊, h₊, L₊, Θ₊ (likewise bottom), E_L h_L = 1,
-    L_L = 𝒜; p = 𝒫 (Pa), couple = μ̂ L_L (N), force = F̂ (N/m), g = 1, ρ_c = 𝒢."""
-    r = {"R_E": 1.0, "R_h": 1.0, "R_L": 1.0, "R_Theta": 1.0}
-    r.update(c.get("asym") or {})
-    bending, theta = c["bending"], c["theta"]
-    lp = 2 / (1 + r["R_L"])
-    lm = r["R_L"] * lp
-    hp = math.sqrt(24 * bending / (1 / lp ** 2 + r["R_h"] ** 2 / lm ** 2))
-    hm = r["R_h"] * hp
-    yp = 2 / (1 + r["R_E"] * r["R_h"])
-    ym = r["R_E"] * r["R_h"] * yp
-    tp = 2 * theta / (1 + r["R_Theta"])
-    tm = r["R_Theta"] * tp
+    """The peer's cell, symmetric_cell(aspect, bending, theta, asym) of
+    bench/peer/chain_peer.py (one definition of the asymmetric cell for both codes), in SI
+    numbers with L̄ = 1 m, Ȳ = 1 N/m: per surface wall h = √(12 B/Y), E = Y/h, its L and Θ;
+    the lateral walls E_L h_L = Y_L, L_L; p = 𝒫 (Pa), couple = μ̂ L_L (N), force = F̂ (N/m),
+    g = 1, ρ_c = 𝒢."""
+    cell = peer_module().symmetric_cell(c["aspect"], c["bending"], c["theta"], c.get("asym"))
+
+    def wall(w):
+        h = math.sqrt(12 * w.B / w.Y)
+        return f"E = {w.Y / h!r}\nh = {h!r}\nL = {w.L!r}\ntheta = {w.Theta!r}\n\n"
+
+    h_l = 0.01
     s = (f'[chain]\ncells = {c["N"]}\nshared_walls = "{c["shared"]}"\n'
          f'natural = "{c["natural"]}"\n\n'
-         f"[top]\nE = {yp / hp!r}\nh = {hp!r}\nL = {lp!r}\ntheta = {tp!r}\n\n"
-         f"[bottom]\nE = {ym / hm!r}\nh = {hm!r}\nL = {lm!r}\ntheta = {tm!r}\n\n"
-         f"[lateral]\nE = 100.0\nh = 0.01\nL = {c['aspect']!r}\n\n"
+         f"[top]\n{wall(cell.top)}[bottom]\n{wall(cell.bottom)}"
+         f"[lateral]\nE = {cell.Y_L / h_l!r}\nh = {h_l!r}\nL = {cell.L_L!r}\n\n"
          f"[load]\np = {c['P']!r}\ncouple = {c['mu'] * c['aspect']!r}\n"
          f"force_x = {float(c['Fx'])!r}\nforce_z = {float(c['Fz'])!r}\n")
     if c["G"]:

@@ -2,7 +2,9 @@
 //! gravity together (a homotopy `τ ∈ [0, 1]`), with the bisected-mesh error estimate, and
 //! exact derivatives of the outputs with respect to the loads.
 
-use super::model::{ChainDatum, ChainDerivative, ChainLoads, ChainModel, WallGeometry};
+use super::model::{
+    wall_centres, ChainDatum, ChainDerivative, ChainLoads, ChainModel, WallGeometry,
+};
 use super::outputs::{
     cell_areas, lobatto_data, measures, solution_data, ChainEquilibrium, Measures,
 };
@@ -567,8 +569,19 @@ fn from_periodic_cell(
     let one = periodic_chain(chain)?;
     let (_, cell, _) =
         loaded_chain(&one, &ChainLoad::uniform(1, p), opts, ChainStart::Flaccid).ok()?;
-    let guess = tiled_chain(&cell, chain.len());
-    solve_multi_linearized(pressurized, guess, &solver_options(opts, chain.len()), None)
+    from_copies(pressurized, &cell, opts)
+}
+
+/// The chain `pressurized` solved by Newton from copies of its periodic cell's state `cell`
+/// ([`tiled_chain`]; meshes refined to `opts.tol`): `None` if that fails or leaves the branch.
+fn from_copies(
+    pressurized: &ChainModel,
+    cell: &MultiSolution,
+    opts: &SolveOptions,
+) -> Option<(MultiSolution, MultiLinearization)> {
+    let n = pressurized.cells();
+    let guess = tiled_chain(cell, n);
+    solve_multi_linearized(pressurized, guess, &solver_options(opts, n), None)
         .ok()
         .filter(|(sol, _)| admissible(pressurized, sol))
 }
@@ -726,11 +739,7 @@ pub fn sweep_chain(
         // A uniform chain: the periodic cell's path (a chain of one cell), each row the chain
         // solved from the cell's state there copied along it (`from_periodic_cell`); a row
         // where that fails is solved from the flaccid chain (`solve_chain`).
-        let one_base = with(
-            &chain_model(&one, &ChainLoad::uniform(1, 0.0))?,
-            vec![0.0],
-            [0.0; 5],
-        );
+        let one_base = chain_model(&one, &ChainLoad::uniform(1, 0.0))?;
         let one_family = PressureFamily {
             base: one_base.clone(),
             profile: vec![1.0],
@@ -752,11 +761,7 @@ pub fn sweep_chain(
                 } else {
                     Some(cell.clone())
                 };
-                let solved = cell_at_tol.and_then(|c| {
-                    solve_multi_linearized(&at, tiled_chain(&c, n), &solver_options(opts, n), None)
-                        .ok()
-                        .filter(|(s, _)| admissible(&at, s))
-                });
+                let solved = cell_at_tol.and_then(|c| from_copies(&at, &c, opts));
                 match solved {
                     Some((sol, lin)) => on_row(row(p, &sol, &lin, true)),
                     None => {
@@ -838,9 +843,7 @@ impl ChainEquilibrium {
             rotation: -ds.globals[4 * n + 2],
             area: rates.iter().sum(),
             // The tip c_N = Σ Δc_i.
-            tip: (1..=n).fold([0.0, 0.0], |t, i| {
-                [t[0] + ds.globals[4 * i], t[1] + ds.globals[4 * i + 1]]
-            }),
+            tip: wall_centres(&ds.globals)[n],
         })
     }
 }
