@@ -380,10 +380,7 @@ fn fill_jacobians<P: BvpProblem + ?Sized>(
     let (n, k) = (problem.n_states(), problem.n_params());
     let nodes = x.len();
     // The Jacobians must arrive zeroed.
-    let zeroed = |v: &mut Vec<f64>, len: usize| {
-        pool::resize(v, len);
-        v.fill(0.0);
-    };
+    let zeroed = pool::zeroed;
     zeroed(&mut ws.jy_node, nodes * n * n);
     zeroed(&mut ws.jp_node, nodes * n * k);
     problem.rhs_jacobian_batch(x, y, p, &mut ws.jy_node, &mut ws.jp_node);

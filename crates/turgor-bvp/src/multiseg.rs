@@ -226,6 +226,39 @@ impl MultiSolution {
         self.segments.iter().map(Solution::nodes).sum()
     }
 
+    /// Every segment on a mesh with an even number of intervals ([`Solution::even_mesh`];
+    /// values interpolated where a node was added).
+    pub fn with_even_meshes(&self) -> Self {
+        let segments = self
+            .segments
+            .iter()
+            .map(|s| {
+                let x = s.even_mesh();
+                if x.len() == s.nodes() {
+                    s.clone()
+                } else {
+                    s.resample(x)
+                }
+            })
+            .collect();
+        Self {
+            segments,
+            ..self.clone()
+        }
+    }
+
+    /// Every segment on every other node of its mesh ([`Solution::halved_mesh`]): the
+    /// coarse member of a Richardson pair whose fine member is this solution. `None` if a
+    /// segment's mesh has an odd number of intervals.
+    pub fn halved(&self) -> Option<Self> {
+        let segments = self
+            .segments
+            .iter()
+            .map(|s| s.halved_mesh().map(|x| s.resample(x)))
+            .collect::<Option<Vec<_>>>()?;
+        Some(Self::new(segments, self.globals.clone()))
+    }
+
     /// Every segment's mesh bisected (values interpolated): the guess of an error estimate.
     pub fn bisected(&self) -> Self {
         Self::new(

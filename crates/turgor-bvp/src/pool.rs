@@ -69,6 +69,17 @@ fn take(len: usize) -> Vec<f64> {
     .unwrap_or_else(|| Vec::with_capacity(1 << need))
 }
 
+/// Resize `v` to `len` with every entry 0, taking a pooled buffer first if `v` has none:
+/// each entry is written once (where [`resize`] then `fill(0.0)` writes the new ones twice).
+pub(crate) fn zeroed(v: &mut Vec<f64>, len: usize) {
+    if v.capacity() == 0 {
+        *v = take(len);
+    }
+    let stale = v.len().min(len);
+    v[..stale].fill(0.0);
+    v.resize(len, 0.0);
+}
+
 /// Resize `v` to `len`, taking a pooled buffer first if `v` has none. Entries kept from an
 /// earlier use are stale (only entries beyond the buffer's previous length are zeroed).
 pub(crate) fn resize(v: &mut Vec<f64>, len: usize) {
@@ -132,6 +143,13 @@ mod tests {
             let mut w = Vec::new();
             resize(&mut w, len);
             assert_eq!(w.len(), len);
+            w.fill(2.0);
+            give(&mut w);
+            zeroed(&mut w, len);
+            assert!(
+                w.len() == len && w.iter().all(|&x| x == 0.0),
+                "len {len}: zeroed"
+            );
             assert_eq!(w.as_ptr(), ptr, "len {len}: the pooled buffer is reused");
             give(&mut w);
         }

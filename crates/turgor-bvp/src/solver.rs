@@ -415,6 +415,26 @@ impl Solution {
         }
     }
 
+    /// The mesh with an even number of intervals: itself, or with its largest interval
+    /// bisected (so that [`Solution::halved_mesh`] exists).
+    pub fn even_mesh(&self) -> Vec<f64> {
+        let mut x = self.x.clone();
+        if (x.len() - 1) % 2 == 1 {
+            let widest = (0..x.len() - 1)
+                .max_by(|&a, &b| (x[a + 1] - x[a]).total_cmp(&(x[b + 1] - x[b])))
+                .expect("a mesh has an interval");
+            x.insert(widest + 1, 0.5 * (x[widest] + x[widest + 1]));
+        }
+        x
+    }
+
+    /// Every other node of the mesh (the mesh of which this one is the bisection), if it has
+    /// an even number of intervals (at least two).
+    pub fn halved_mesh(&self) -> Option<Vec<f64>> {
+        let intervals = self.x.len() - 1;
+        (intervals >= 2 && intervals % 2 == 0).then(|| self.x.iter().step_by(2).copied().collect())
+    }
+
     /// The mesh with every interval bisected.
     pub fn bisected_mesh(&self) -> Vec<f64> {
         let mut x = Vec::with_capacity(2 * self.x.len() - 1);
@@ -1015,6 +1035,22 @@ mod tests {
     use super::test_problems::*;
     use super::*;
     use crate::problem::check_jacobians;
+
+    #[test]
+    fn an_even_mesh_halves_to_the_mesh_it_bisects() {
+        let guess =
+            |x: Vec<f64>| Solution::guess(x.clone(), vec![0.0; x.len()], vec![], 1).unwrap();
+        let odd = guess(vec![0.0, 0.1, 0.5, 0.6]);
+        assert_eq!(odd.halved_mesh(), None);
+        // The widest interval, [0.1, 0.5], is bisected.
+        let even = guess(odd.even_mesh());
+        assert_eq!(even.x, vec![0.0, 0.1, 0.3, 0.5, 0.6]);
+        assert_eq!(even.even_mesh(), even.x);
+        assert_eq!(even.halved_mesh(), Some(vec![0.0, 0.3, 0.6]));
+        let coarse = guess(vec![0.0, 0.25, 1.0]);
+        assert_eq!(guess(coarse.bisected_mesh()).halved_mesh(), Some(coarse.x));
+        assert_eq!(guess(vec![0.0, 1.0]).halved_mesh(), None);
+    }
 
     fn uniform(a: f64, b: f64, nodes: usize) -> Vec<f64> {
         (0..nodes)

@@ -372,6 +372,48 @@ fn sixth_order_outputs_are_within_their_estimate_and_agree_with_fourth_order() {
     assert!(sixth.error_estimate < fourth.error_estimate);
 }
 
+#[test]
+fn the_estimate_from_the_halved_meshes_bounds_the_error_of_the_adapted_ones() {
+    // Where the two orders' outputs predict it, the 6th-order estimate comes from the pair
+    // (halved meshes, adapted meshes) and the adapted meshes' solution is reported, instead of
+    // bisecting them. Each such solution lies within its estimate of a tight solve (error_tol
+    // 1e-12): the symmetric 4-cell chain (double walls, 𝒫 = 0.1) at the default error_tol,
+    // and the §V device's 2-cell chain at 8 kPa at 2e-8 with the 6th order.
+    let cell = Cell::symmetric(0.5, 1e-4, std::f64::consts::FRAC_PI_4).unwrap();
+    let device = turgor::paper::actuator_cell(0.8e6);
+    let cases = [
+        (&cell, 4, SharedWalls::Double, 0.1, 1e-9),
+        (&device, 2, SharedWalls::Single, 8e3, 2e-8),
+    ];
+    for (c, n, walls, pressure, error_tol) in cases {
+        let chain = Chain::uniform(c, n, walls, Natural::Flaccid).unwrap();
+        let load = ChainLoad::uniform(n, pressure);
+        let at = |error_tol| {
+            let opts = SolveOptions {
+                order: turgor::Order::Sixth,
+                error_tol,
+                ..SolveOptions::default()
+            };
+            solve_chain(&chain, &load, &opts).unwrap()
+        };
+        let (eq, reference) = (at(error_tol), at(1e-12));
+        // The reference bisects the adapted meshes (2N segments) at least once, the solution
+        // at error_tol does not.
+        assert!(
+            2 * eq.nodes - 2 * n <= reference.nodes,
+            "{n} cells: {} nodes, reference {}",
+            eq.nodes,
+            reference.nodes
+        );
+        let err = distance(&eq, &reference);
+        assert!(
+            err <= eq.error_estimate && eq.error_estimate <= error_tol,
+            "{n} cells: error {err:e}, estimate {:e}",
+            eq.error_estimate
+        );
+    }
+}
+
 /// A uniform chain under a uniform pressure is solved from its periodic cell copied along it
 /// (`solve_chain`); `ChainStart::Flaccid` follows the continuation from the flaccid chain
 /// instead. Two routes, one state: every output agrees within the two error estimates — the

@@ -323,13 +323,17 @@ fn flaccid(
 /// The reported equilibrium at a converged state of `model` (its linearization `lin`), from
 /// the 6th-order scheme (MIRK6 on the adapted meshes, from the 4th-order solution) where
 /// [`SolveOptions::sixth_order`] says (the single cell's rule: below an `error_tol` of
-/// [`crate::solve::SIXTH_ORDER_BELOW`] unless `opts` fixes the order), else the 4th-order one: the
-/// meshes bisected until the error estimate meets `opts.error_tol`. (The §V device's 4-cell
-/// chain at 8 kPa, whose 4th-order meshes have 448 nodes: at `error_tol` 1e-6 the 4th order
-/// meets it with one bisection, 2.0e-7 on 888 nodes, in 32 % fewer instructions than the
-/// 6th's 1.1e-10 on as many; at 1e-7 it needs a second bisection, 1.3e-8 on 1768 nodes, 8 %
-/// more than the 6th order; the symmetric 4-cell chain at 𝒫 = 0.1 meets 1e-7 with one, 35 %
-/// fewer.)
+/// [`crate::solve::SIXTH_ORDER_BELOW`] unless `opts` fixes the order), else the 4th-order one,
+/// with its error estimate ([`estimate`]). (The §V device's 4-cell chain at 8 kPa, whose
+/// 4th-order meshes have 448 nodes: at `error_tol` 1e-6 the 4th order meets it with one
+/// bisection, 2.0e-7 on 888 nodes, in 32 % fewer instructions than the 6th's 1.1e-10 on as
+/// many; at 1e-7 it needs a second bisection, 1.3e-8 on 1768 nodes, 8 % more than the 6th
+/// order; the symmetric 4-cell chain at 𝒫 = 0.1 meets 1e-7 with one, 35 % fewer.)
+///
+/// The 6th-order meshes have an even number of intervals (a node added where not), so that
+/// they have a halved mesh; the estimate starts from the pair (halved, adapted) where the
+/// difference between the two orders' outputs predicts that this pair meets `error_tol`
+/// ([`HALVED_PAIR_PREDICTION`]).
 fn evaluate(
     chain: &Chain,
     model: &ChainModel,
@@ -337,34 +341,50 @@ fn evaluate(
     lin: &MultiLinearization,
     opts: &SolveOptions,
 ) -> Result<ChainEquilibrium, Error> {
+    let fourth = measures(model, sol, &lobatto_data(lin.stages()));
     if opts.sixth_order() {
         let sopts = solver_options(opts, chain.len());
         let (s6, mut l6) =
-            solve_multi_fixed_mesh::<Mirk6, _>(model, sol.clone(), &sopts).map_err(|cause| {
-                single_failure(
+            solve_multi_fixed_mesh::<Mirk6, _>(model, sol.with_even_meshes(), &sopts).map_err(
+                |cause| {
+                    single_failure(
                     "pressure 𝒫",
                     cause,
                     "the 6th-order re-solve on the adapted meshes failed: tighten --tol, or use \
                      the 4th-order outputs (--order 4)",
                 )
-            })?;
-        let coarse = measures(model, &s6, &solution_data(model, &mut l6));
-        estimate::<Mirk6>(chain, model, s6, coarse, opts)
+                },
+            )?;
+        let sixth = measures(model, &s6, &solution_data(model, &mut l6));
+        let halve_first = fourth.distance(&sixth) / HALVED_PAIR_PREDICTION <= opts.error_tol;
+        estimate::<Mirk6>(chain, model, s6, sixth, opts, halve_first)
     } else {
-        let coarse = measures(model, sol, &lobatto_data(lin.stages()));
-        estimate::<Lobatto4>(chain, model, sol.clone(), coarse, opts)
+        estimate::<Lobatto4>(chain, model, sol.clone(), fourth, opts, false)
     }
 }
 
+/// The 6th-order outputs' error estimate from the pair (halved mesh, adapted mesh) is tried
+/// first when the distance between the 4th- and 6th-order outputs on the adapted meshes,
+/// divided by this, is at most `error_tol`. That distance is about the 4th-order error; the
+/// pair's estimate came out 170–260 times smaller on the §V device's chains (N = 2, 4, 6) and
+/// the symmetric ones (N = 2, 4, 30). A wrong prediction costs time, never accuracy: the
+/// estimate is always the pair's Richardson estimate, and where it misses `error_tol` the
+/// adapted meshes are bisected as without the prediction (the halved solve, a third of the
+/// cost of the bisected one, wasted).
+pub(crate) const HALVED_PAIR_PREDICTION: f64 = 100.0;
+
 /// The error estimate of the scheme `S`'s solution `coarse_sol` (its measures `coarse`):
-/// re-solves on bisected meshes until the estimate meets `opts.error_tol` (or the node budget
-/// is reached); the finest solution is reported.
+/// Richardson's, from the solution on the halved meshes if `halve_first` and that meets
+/// `opts.error_tol` (`coarse_sol` is then reported), else from re-solves on bisected meshes
+/// until the estimate meets `opts.error_tol` (or the node budget is reached; the finest
+/// solution is reported).
 fn estimate<S: Scheme>(
     chain: &Chain,
     model: &ChainModel,
     coarse_sol: MultiSolution,
     mut coarse: Measures,
     opts: &SolveOptions,
+    halve_first: bool,
 ) -> Result<ChainEquilibrium, Error> {
     let sopts = solver_options(opts, chain.len());
     let fail = |cause: BvpError| {
@@ -386,53 +406,87 @@ fn estimate<S: Scheme>(
     // for the discretization part.
     let noise_of = |s: &MultiSolution| 3.0 * if s.noise.is_finite() { s.noise } else { 0.0 };
     let mut noise = noise_of(&coarse_sol);
-    let mut current = coarse_sol.bisected();
-    let mut bisections = 1;
-    let (fine_sol, fine, estimate, discretization) = loop {
+    // Bisect `sol` (error `error`) as often as the fall per bisection says the tolerance
+    // needs, at least once (within the node budget): the levels in between are not solved
+    // (the §V device's 4-cell chain at error_tol 1e-8 and 4th order needs two more bisections
+    // after the first; the middle one cost 30 % of its error estimate).
+    let bisect = |sol: &MultiSolution, error: f64| {
+        let mut next = sol.bisected();
+        let mut k = 1;
+        while error / fall.powi(k) > opts.error_tol && 2 * next.nodes() <= sopts.max_nodes {
+            next = next.bisected();
+            k += 1;
+        }
+        (next, k)
+    };
+    // The pair (halved, adapted): a failed solve on the halved meshes only means bisecting.
+    let halved = halve_first
+        .then(|| coarse_sol.halved())
+        .flatten()
+        .and_then(|half| solve_multi_fixed_mesh::<S, _>(model, half, &sopts).ok())
+        .map(|(half_sol, mut half_lin)| {
+            let half = measures(model, &half_sol, &solution_data(model, &mut half_lin));
+            (half.distance(&coarse) / divisor(1), noise_of(&half_sol))
+        });
+    let (mut current, mut bisections) = match halved {
+        Some((richardson, half_noise)) if richardson <= opts.error_tol => {
+            noise = noise.max(half_noise);
+            return report::<S>(chain, model, coarse_sol, &coarse, richardson, noise, opts);
+        }
+        Some((richardson, _)) => bisect(&coarse_sol, richardson),
+        None => bisect(&coarse_sol, 0.0),
+    };
+    loop {
         let (fine_sol, mut fine_lin) =
             solve_multi_fixed_mesh::<S, _>(model, current, &sopts).map_err(fail)?;
         let fine = measures(model, &fine_sol, &solution_data(model, &mut fine_lin));
         let richardson = coarse.distance(&fine) / divisor(bisections);
         noise = noise.max(noise_of(&fine_sol));
-        let estimate = richardson.max(noise);
         if richardson <= opts.error_tol || 2 * fine_sol.nodes() > sopts.max_nodes {
-            break (fine_sol, fine, estimate, richardson);
+            return report::<S>(chain, model, fine_sol, &fine, richardson, noise, opts);
         }
-        // Bisect as often as the fall per bisection says the tolerance needs (within the
-        // node budget), and compare with this solution: the levels in between are not solved
-        // (the §V device's 4-cell chain at error_tol 1e-8 and 4th order needs two more
-        // bisections after the first; the middle one cost 30 % of its error estimate).
-        bisections = 1;
-        let mut next = fine_sol.bisected();
-        while richardson / fall.powi(bisections) > opts.error_tol
-            && 2 * next.nodes() <= sopts.max_nodes
-        {
-            next = next.bisected();
-            bisections += 1;
-        }
-        current = next;
+        (current, bisections) = bisect(&fine_sol, richardson);
         coarse = fine;
-    };
-    let all_finite = fine
+    }
+}
+
+/// The reported equilibrium: the scheme `S`'s solution `sol` (its measures `m`), its error
+/// estimate the larger of the discretization part `richardson` and the round-off `noise` (a
+/// warning where only the latter misses `opts.error_tol`).
+fn report<S: Scheme>(
+    chain: &Chain,
+    model: &ChainModel,
+    sol: MultiSolution,
+    m: &Measures,
+    richardson: f64,
+    noise: f64,
+    opts: &SolveOptions,
+) -> Result<ChainEquilibrium, Error> {
+    let all_finite = m
         .cells
         .iter()
-        .chain(&fine.walls)
+        .chain(&m.walls)
         .flatten()
-        .chain(&fine.reaction)
+        .chain(&m.reaction)
         .all(|v| v.is_finite());
-    if !all_finite || !admissible(model, &fine_sol) {
-        return Err(fail(BvpError::NonFinite));
+    if !all_finite || !admissible(model, &sol) {
+        return Err(single_failure(
+            "pressure 𝒫",
+            BvpError::NonFinite,
+            "the re-solve on the bisected meshes for the error estimate failed: tighten --tol",
+        ));
     }
+    let estimate = richardson.max(noise);
     let mut eq = ChainEquilibrium::new(
-        &fine,
+        m,
         chain.mean_length(),
         chain.lateral_length(),
         estimate,
         model.clone(),
-        fine_sol,
+        sol,
     );
     eq.sixth_order = S::STAGES.order == 6;
-    if estimate > opts.error_tol && discretization <= opts.error_tol {
+    if estimate > opts.error_tol && richardson <= opts.error_tol {
         eq.warnings.push(format!(
             "the solve's round-off noise ({noise:.1e}, the error estimate) is above error_tol \
              {:.1e}: double precision cannot meet it for this chain (a long chain's linear \
