@@ -419,7 +419,7 @@ impl Solution {
     /// bisected (so that [`Solution::halved_mesh`] exists).
     pub fn even_mesh(&self) -> Vec<f64> {
         let mut x = self.x.clone();
-        if (x.len() - 1) % 2 == 1 {
+        if !(x.len() - 1).is_multiple_of(2) {
             let widest = (0..x.len() - 1)
                 .max_by(|&a, &b| (x[a + 1] - x[a]).total_cmp(&(x[b + 1] - x[b])))
                 .expect("a mesh has an interval");
@@ -432,7 +432,8 @@ impl Solution {
     /// an even number of intervals (at least two).
     pub fn halved_mesh(&self) -> Option<Vec<f64>> {
         let intervals = self.x.len() - 1;
-        (intervals >= 2 && intervals % 2 == 0).then(|| self.x.iter().step_by(2).copied().collect())
+        (intervals >= 2 && intervals.is_multiple_of(2))
+            .then(|| self.x.iter().step_by(2).copied().collect())
     }
 
     /// The mesh with every interval bisected.
