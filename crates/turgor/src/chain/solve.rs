@@ -387,13 +387,6 @@ fn estimate<S: Scheme>(
     halve_first: bool,
 ) -> Result<ChainEquilibrium, Error> {
     let sopts = solver_options(opts, chain.len());
-    let fail = |cause: BvpError| {
-        single_failure(
-            "pressure 𝒫",
-            cause,
-            "the re-solve on the bisected meshes for the error estimate failed: tighten --tol",
-        )
-    };
     // Order p: after k bisections the error falls (2^p)^k-fold, and |Δ|/((2^p)^k − 1) is
     // Richardson's estimate of the finer solution's error; × 3 safety (k = 1: |Δ|/5 at 4th
     // order, |Δ|/21 at 6th).
@@ -438,7 +431,7 @@ fn estimate<S: Scheme>(
     };
     loop {
         let (fine_sol, mut fine_lin) =
-            solve_multi_fixed_mesh::<S, _>(model, current, &sopts).map_err(fail)?;
+            solve_multi_fixed_mesh::<S, _>(model, current, &sopts).map_err(estimate_failure)?;
         let fine = measures(model, &fine_sol, &solution_data(model, &mut fine_lin));
         let richardson = coarse.distance(&fine) / divisor(bisections);
         noise = noise.max(noise_of(&fine_sol));
@@ -448,6 +441,15 @@ fn estimate<S: Scheme>(
         (current, bisections) = bisect(&fine_sol, richardson);
         coarse = fine;
     }
+}
+
+/// A failed re-solve of the error estimate.
+fn estimate_failure(cause: BvpError) -> Error {
+    single_failure(
+        "pressure 𝒫",
+        cause,
+        "the re-solve on the bisected meshes for the error estimate failed: tighten --tol",
+    )
 }
 
 /// The reported equilibrium: the scheme `S`'s solution `sol` (its measures `m`), its error
@@ -470,11 +472,7 @@ fn report<S: Scheme>(
         .chain(&m.reaction)
         .all(|v| v.is_finite());
     if !all_finite || !admissible(model, &sol) {
-        return Err(single_failure(
-            "pressure 𝒫",
-            BvpError::NonFinite,
-            "the re-solve on the bisected meshes for the error estimate failed: tighten --tol",
-        ));
+        return Err(estimate_failure(BvpError::NonFinite));
     }
     let estimate = richardson.max(noise);
     let mut eq = ChainEquilibrium::new(
