@@ -287,6 +287,27 @@ impl AbdMatrix {
 }
 
 impl AbdLu {
+    /// The sign of the matrix's determinant (±1): the product of the pivots' signs, negated
+    /// for each row interchange. A path of matrices along which it changes passes a singular
+    /// one (a fold or a branch point of the equations they linearize).
+    pub fn det_sign(&self) -> f64 {
+        let m = self.m;
+        let mut negative = false;
+        for (i, pv) in self.piv.chunks_exact(m).enumerate() {
+            for (c, &p) in pv.iter().enumerate() {
+                negative ^= (p != c) ^ (self.inv_diag[i * m + c] < 0.0);
+            }
+        }
+        for (c, &p) in self.last_piv.iter().enumerate() {
+            negative ^= (p != c) ^ (self.last[c * m + c] < 0.0);
+        }
+        if negative {
+            -1.0
+        } else {
+            1.0
+        }
+    }
+
     /// Factor the last square block `[carry; bot]` (the carried `na × m` rows over the right
     /// boundary rows) into `self`.
     fn with_last_block(mut self, carry: &[f64], bot: &[f64]) -> Result<Self, BvpError> {
@@ -731,7 +752,7 @@ fn upper_solve(lu: &[f64], m: usize, v: &mut [f64]) {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// Deterministic pseudo-random numbers (xorshift) for test matrices.
@@ -781,6 +802,63 @@ mod tests {
             // Random ABD matrices of this size have condition numbers up to ~1e6.
             assert!(err < 1e-8, "m={m} na={na} nodes={nodes} err={err}");
         }
+    }
+
+    /// The determinant of a dense row-major `n × n` matrix (Gaussian elimination with
+    /// partial pivoting).
+    pub(crate) fn dense_det(mut a: Vec<f64>, n: usize) -> f64 {
+        let mut det = 1.0;
+        for c in 0..n {
+            let p = (c..n)
+                .max_by(|&i, &j| a[i * n + c].abs().total_cmp(&a[j * n + c].abs()))
+                .unwrap();
+            if p != c {
+                for j in 0..n {
+                    a.swap(c * n + j, p * n + j);
+                }
+                det = -det;
+            }
+            det *= a[c * n + c];
+            for r in c + 1..n {
+                let l = a[r * n + c] / a[c * n + c];
+                for j in c..n {
+                    a[r * n + j] -= l * a[c * n + j];
+                }
+            }
+        }
+        det
+    }
+
+    #[test]
+    fn the_determinant_sign_is_the_dense_matrix_s() {
+        let mut seed = 0x5eed_0123_4567_89ab;
+        let mut negative = 0;
+        for &(m, na, nodes) in &[(2, 1, 4), (3, 0, 5), (4, 2, 6), (6, 3, 5), (5, 5, 3)] {
+            for _ in 0..8 {
+                let a = random_abd(m, na, nodes, &mut seed);
+                let n = a.dim();
+                let mut dense = vec![0.0; n * n];
+                for j in 0..n {
+                    let mut e = vec![0.0; n];
+                    e[j] = 1.0;
+                    for (i, v) in a.mul_vec(&e).into_iter().enumerate() {
+                        dense[i * n + j] = v;
+                    }
+                }
+                let det = dense_det(dense, n);
+                let general = a.factor_general().unwrap().det_sign();
+                let fixed = a.factor().unwrap().det_sign();
+                assert_eq!(
+                    fixed,
+                    det.signum(),
+                    "m={m} na={na} nodes={nodes}: det {det:e}"
+                );
+                assert_eq!(general, fixed);
+                negative += usize::from(det < 0.0);
+            }
+        }
+        // Both signs occur among the 40 matrices.
+        assert!(negative > 5 && negative < 35, "{negative}");
     }
 
     #[test]

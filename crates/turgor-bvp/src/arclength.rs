@@ -1504,10 +1504,73 @@ pub fn unstable_directions<S, T>(
     Ok(out)
 }
 
+/// The first branch point among the first `evaluated` points of `branch`, as the indices of
+/// the points on either side of it, from `sign(point)`, the sign of the determinant of the
+/// problem's Newton matrix there (`None` where it could not be had): where it changes between
+/// two points with no fold between them (neither a fold; each fold between them flips it
+/// once). Along a branch the sign changes where an eigenvalue of the linearization crosses
+/// zero: at every simple fold, and at every simple branch point, where the load goes on. Two
+/// branch points between the same two points are not seen.
+pub fn first_branch_point<S, T>(
+    branch: &Branch<S, T>,
+    evaluated: usize,
+    sign: impl Fn(&BranchPoint<S, T>) -> Option<f64>,
+) -> Option<(usize, usize)> {
+    let mut last: Option<(usize, f64, usize)> = None; // (point, sign, folds before it)
+    let mut folds = 0;
+    for (j, pt) in branch.points.iter().enumerate().take(evaluated) {
+        if pt.is_fold {
+            folds += 1;
+            continue;
+        }
+        let Some(s) = sign(pt) else { continue };
+        if let Some((i, si, fi)) = last {
+            let expected = if (folds - fi) % 2 == 0 { si } else { -si };
+            if s != expected {
+                return Some((i, j));
+            }
+        }
+        last = Some((j, s, folds));
+    }
+    None
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::solver::test_problems::{Bratu, BratuDlambda};
+
+    #[test]
+    fn a_sign_change_without_a_fold_is_a_branch_point() {
+        // Points carry their determinant's sign as their solution (folds: 0, not looked at).
+        let branch = |signs: &[f64]| Branch::<f64, ()> {
+            points: (signs.iter().enumerate())
+                .map(|(i, &s)| BranchPoint {
+                    lambda: i as f64,
+                    arclength: i as f64,
+                    solution: s,
+                    dlambda_dsigma: 1.0,
+                    tangent: (),
+                    is_fold: s == 0.0,
+                })
+                .collect(),
+            folds: Vec::new(),
+            stop: StopReason::MaxPoints,
+        };
+        let first = |signs: &[f64], evaluated| {
+            first_branch_point(&branch(signs), evaluated, |p| {
+                (p.solution != 9.0).then_some(p.solution)
+            })
+        };
+        // Through a fold the sign flips: no branch point; without one it is.
+        assert_eq!(first(&[1.0, 1.0, 0.0, -1.0, -1.0], 5), None);
+        assert_eq!(first(&[1.0, 1.0, -1.0, -1.0], 4), Some((1, 2)));
+        assert_eq!(first(&[1.0, 0.0, 1.0, 1.0], 4), Some((0, 2)));
+        assert_eq!(first(&[1.0, 0.0, 0.0, 1.0], 4), None);
+        // Unknown signs (9) are skipped; only the evaluated points count.
+        assert_eq!(first(&[1.0, 9.0, -1.0], 3), Some((0, 2)));
+        assert_eq!(first(&[1.0, 1.0, -1.0], 2), None);
+    }
 
     fn uniform(a: f64, b: f64, nodes: usize) -> Vec<f64> {
         (0..nodes)

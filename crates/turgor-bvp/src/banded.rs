@@ -142,6 +142,19 @@ impl BandLu {
         self.m.n
     }
 
+    /// The sign of the matrix's determinant (±1): the product of the pivots' signs, negated
+    /// for each row interchange.
+    pub fn det_sign(&self) -> f64 {
+        let negative = self.piv.iter().enumerate().fold(false, |neg, (c, &p)| {
+            neg ^ (p != c) ^ (self.m.data[self.m.at(c, c)] < 0.0)
+        });
+        if negative {
+            -1.0
+        } else {
+            1.0
+        }
+    }
+
     /// Solve `A x = b` in place.
     #[allow(clippy::needless_range_loop)] // index loops, as in the formulas
     pub fn solve_in_place(&self, b: &mut [f64]) {
@@ -200,6 +213,34 @@ mod tests {
             assert!((s - e).abs() < 1e-10, "{s} vs {e}");
         }
         assert_eq!(BandMatrix::bandwidths([(3, 1), (0, 2), (5, 5)]), (2, 2));
+    }
+
+    #[test]
+    fn the_determinant_sign_is_the_dense_matrix_s() {
+        let mut seed = 11u64;
+        let mut rng = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 33) as f64 / (1u64 << 31) as f64) - 0.5
+        };
+        let mut negative = 0;
+        for _ in 0..40 {
+            let (n, kl, ku) = (7, 2, 1);
+            let mut a = BandMatrix::zeros(n, kl, ku);
+            let mut dense = vec![0.0; n * n];
+            for i in 0..n {
+                for j in i.saturating_sub(kl)..=(i + ku).min(n - 1) {
+                    let v = rng();
+                    a.add(i, j, v);
+                    dense[i * n + j] = v;
+                }
+            }
+            let det = crate::abd::tests::dense_det(dense, n);
+            assert_eq!(a.factor().unwrap().det_sign(), det.signum(), "det {det:e}");
+            negative += usize::from(det < 0.0);
+        }
+        assert!(negative > 5 && negative < 35, "{negative}");
     }
 
     #[test]

@@ -890,6 +890,19 @@ impl<S: Scheme> MultiLinearization<S> {
         Ok(self.fac.as_ref().expect("factored just now"))
     }
 
+    /// The sign (±1) of the determinant of the Newton matrix (factored now if it is not
+    /// yet; `Err` if it is singular): the segments' collocation matrices' signs times that of
+    /// the reduced matrix `S` (its Schur complement), in the fixed order of the unknowns
+    /// (segments, then globals). Along a continuation path on fixed meshes it changes sign
+    /// where the path passes a singular point: a fold, or a branch point.
+    pub fn det_sign<P: MultiSegmentProblem + ?Sized>(
+        &mut self,
+        problem: &P,
+    ) -> Result<f64, BvpError> {
+        let fac = self.factored(problem)?;
+        Ok(fac.lus.iter().map(AbdLu::det_sign).product::<f64>() * fac.reduced.det_sign())
+    }
+
     /// `dZ/dq` for the datum `d` of the same problem (`Err` if its Newton matrix, factored
     /// on first use, is singular).
     pub fn sensitivity<P: MultiSegmentProblem + ?Sized, D: MultiSegmentDerivative + ?Sized>(

@@ -795,6 +795,12 @@ pub struct Linearization {
 }
 
 impl Linearization {
+    /// The sign (±1) of the determinant of the Newton matrix ([`AbdLu::det_sign`]): along a
+    /// continuation path it changes where the path passes a fold or a branch point.
+    pub fn det_sign(&self) -> f64 {
+        self.lu.det_sign()
+    }
+
     /// Factor the Newton matrix of `problem` at `sol` (a converged solution).
     pub fn new<P: BvpProblem + ?Sized>(problem: &P, sol: &Solution) -> Result<Self, BvpError> {
         let mut ws = Workspace::default();

@@ -33,8 +33,11 @@ use crate::validity::Warning;
 use crate::walls::{Cell, Load};
 pub use turgor_bvp::arclength::FoldKind;
 use turgor_bvp::arclength::{
-    arclength, unstable_directions, ArclengthError, ArclengthOptions, Branch, StopReason,
+    arclength, first_branch_point, unstable_directions, ArclengthError, ArclengthOptions, Branch,
+    StopReason,
 };
+use turgor_bvp::continuation::Family;
+use turgor_bvp::solver::Linearization;
 
 /// The load a trace varies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -528,12 +531,29 @@ fn assemble(
                 .binary_search_by(|(s, _)| s.total_cmp(&pt.arclength))
                 .map_or(f64::NAN, |i| conjugate[i].1)
         };
+        // A branch point (the sign of the Newton matrix's determinant changing without a
+        // fold, docs/model.md §9.2) ends the count.
+        let branch_point = first_branch_point(branch, points.len(), |pt| {
+            Linearization::new(&family.problem(pt.lambda), &pt.solution)
+                .ok()
+                .map(|lin| lin.det_sign())
+        });
         match unstable_directions(branch, lookup, 0) {
             Ok(counts) => {
-                for (p, c) in points.iter_mut().zip(counts) {
+                let end = branch_point.map_or(points.len(), |(_, after)| after);
+                for (p, c) in points.iter_mut().zip(counts).take(end) {
                     p.unstable_directions = Some(c);
                 }
-                None
+                branch_point.map(|(before, after)| {
+                    format!(
+                        "a branch point lies between {} = {:.6e} and {:.6e} (the determinant \
+                         of the Newton matrix changes sign there without a fold): past it the \
+                         count is not given",
+                        opts.vary.name(),
+                        points[before].load_hat,
+                        points[after].load_hat
+                    )
+                })
             }
             Err(e) => Some(format!("the stability count could not be followed: {e}")),
         }

@@ -503,28 +503,20 @@ fn end_loads(model: &ChainModel) -> [f64; 5] {
 
 /// Apply the end loads and gravity of `target` to the converged state `sol` of `at` (same
 /// pressures, no end loads; `lin` its linearization, if at hand) by continuation: the state
-/// and its linearization there.
+/// and its linearization there, and a warning if the path passed a singular point
+/// ([`passed_singular_point`]).
 fn apply_loads(
     at: &ChainModel,
     target: &ChainModel,
     sol: &MultiSolution,
     lin: Option<MultiLinearization>,
     opts: &SolveOptions,
-) -> Result<(MultiSolution, MultiLinearization), Error> {
+) -> Result<(MultiSolution, MultiLinearization, Option<String>), Error> {
     let family = LoadFamily {
         base: at.clone(),
         target: end_loads(target),
     };
-    multi_continuation(
-        &family,
-        sol.clone(),
-        lin,
-        0.0,
-        &[1.0],
-        &load_options(opts, at.cells()),
-        |_, _, _, _| Ok::<(), Error>(()),
-    )
-    .map_err(|e| {
+    let fail = |e| {
         convergence(
             e,
             "end loads τ (fraction of the couple, force and gravity)",
@@ -532,7 +524,50 @@ fn apply_loads(
              small deflections under them",
         )
         .unwrap_or_else(|c| c)
-    })
+    };
+    // The start's factorization is the one the continuation's first tangent needs.
+    let mut lin = match lin {
+        Some(l) => l,
+        None => MultiLinearization::new(at, sol).map_err(|cause| {
+            single_failure(
+                "end loads τ (fraction of the couple, force and gravity)",
+                cause,
+                "the unloaded chain's Newton matrix is singular: other pressures",
+            )
+        })?,
+    };
+    let start_sign = lin.det_sign(at).ok();
+    let (sol, mut lin) = multi_continuation(
+        &family,
+        sol.clone(),
+        Some(lin),
+        0.0,
+        &[1.0],
+        &load_options(opts, at.cells()),
+        |_, _, _, _| Ok::<(), Error>(()),
+    )
+    .map_err(fail)?;
+    let end_sign = lin.det_sign(target).ok();
+    let warning = match (start_sign, end_sign) {
+        (Some(a), Some(b)) if a != b => Some(passed_singular_point()),
+        _ => None,
+    };
+    Ok((sol, lin, warning))
+}
+
+/// The warning of a load path whose end's Newton matrix has the other determinant sign than
+/// its start's: the path passed a singular point — a fold its steps jumped over, or a branch
+/// point (docs/model.md §9.2). Under load control the chain is a gradient system, the sign
+/// is that of its energy's Hessian up to a fixed factor, and the number of unstable
+/// directions has changed by an odd number: from a stable unloaded chain, the state reported
+/// is unstable.
+fn passed_singular_point() -> String {
+    "the continuation in the end loads and gravity passed a singular point (the determinant of \
+     the Newton matrix changed sign between the unloaded and the loaded chain): the chain \
+     snaps through or branches on the way, and this equilibrium, past that point, is unstable \
+     if the unloaded chain is stable; `turgor trace --cells N` follows the branch through its \
+     folds"
+        .to_string()
 }
 
 /// Where a chain's solve starts (docs/model.md §8.6).
@@ -565,8 +600,10 @@ pub fn solve_chain_from(
     opts: &SolveOptions,
     start: ChainStart,
 ) -> Result<ChainEquilibrium, Error> {
-    let (target, sol, lin) = loaded_chain(chain, load, opts, start)?;
-    evaluate(chain, &target, &sol, &lin, opts)
+    let (target, sol, lin, warnings) = loaded_chain(chain, load, opts, start)?;
+    let mut eq = evaluate(chain, &target, &sol, &lin, opts)?;
+    eq.warnings.extend(warnings);
+    Ok(eq)
 }
 
 /// The converged state of the chain under `load` on its adapted meshes, its model and its
@@ -576,7 +613,7 @@ pub(super) fn loaded_chain(
     load: &ChainLoad,
     opts: &SolveOptions,
     start: ChainStart,
-) -> Result<(ChainModel, MultiSolution, MultiLinearization), Error> {
+) -> Result<(ChainModel, MultiSolution, MultiLinearization, Vec<String>), Error> {
     chain.validate()?;
     load.validate(chain.len())?;
     opts.validate()?;
@@ -594,13 +631,16 @@ pub(super) fn loaded_chain(
         }
     };
     let loaded = end_loads(&target).iter().any(|v| *v != 0.0);
+    let mut warnings = Vec::new();
     if loaded {
-        (sol, lin) = apply_loads(&at, &target, &sol, Some(lin), opts)?;
+        let warning;
+        (sol, lin, warning) = apply_loads(&at, &target, &sol, Some(lin), opts)?;
+        warnings.extend(warning);
     }
     if loaded || !solved_to_tol {
         (sol, lin) = finish(&target, sol, lin, opts, chain.len())?;
     }
-    Ok((target, sol, lin))
+    Ok((target, sol, lin, warnings))
 }
 
 /// A uniform chain under a uniform pressure, solved from its periodic cell's state
@@ -619,7 +659,7 @@ fn from_periodic_cell(
         return None;
     }
     let one = periodic_chain(chain)?;
-    let (_, cell, _) =
+    let (_, cell, _, _) =
         loaded_chain(&one, &ChainLoad::uniform(1, p), opts, ChainStart::Flaccid).ok()?;
     from_copies(pressurized, &cell, opts)
 }
@@ -753,9 +793,11 @@ pub fn sweep_chain(
         let at = family.problem(p);
         let target = with(&template, vec![p; n], end_loads(&template));
         if loaded {
-            apply_loads(&at, &target, sol, None, opts)
-                .and_then(|(s, l)| finish(&target, s, l, opts, n))
-                .and_then(|(s, l)| evaluate(chain, &target, &s, &l, opts))
+            let (s, l, warning) = apply_loads(&at, &target, sol, None, opts)?;
+            let (s, l) = finish(&target, s, l, opts, n)?;
+            let mut eq = evaluate(chain, &target, &s, &l, opts)?;
+            eq.warnings.extend(warning);
+            Ok(eq)
         } else if at_tol || opts.tol >= PATH_TOL {
             evaluate(chain, &at, sol, lin, opts)
         } else {
@@ -930,7 +972,7 @@ mod tests {
         let p = asym.pressure_from_hat(0.05);
         let one = periodic_chain(&chain).unwrap();
         assert_eq!(one.walls, vec![chain.walls[0]; 2]);
-        let (_, cell_state, _) = loaded_chain(
+        let (_, cell_state, _, _) = loaded_chain(
             &one,
             &ChainLoad::uniform(1, p),
             &SolveOptions::default(),
@@ -955,6 +997,28 @@ mod tests {
 
     /// The periodic start is taken for single shared walls too (the §V device), and not for
     /// a chain that is not uniform: other cells, other pressures, or one cell.
+    #[test]
+    fn a_couple_path_past_a_singular_point_is_said() {
+        // A single-walled 3-cell chain with straight natural walls (from a census draw): its
+        // branch folds at μ̂ = −8.262e-4 (`turgor trace`); the continuation in the couple
+        // reaches −8e-4 on the branch, and jumps to −1.5e-3 past the fold, where the
+        // Newton matrix's determinant has the other sign.
+        let cell = Cell::symmetric(0.78618, 1.16094e-5, 0.526918).unwrap();
+        let chain = Chain::uniform(&cell, 3, SharedWalls::Single, Natural::Straight).unwrap();
+        let at = |mu: f64| {
+            let load = ChainLoad {
+                couple: mu * cell.moment_scale(),
+                ..ChainLoad::uniform(3, 0.000175659)
+            };
+            solve_chain(&chain, &load, &SolveOptions::default()).unwrap()
+        };
+        let said = |eq: &ChainEquilibrium| eq.warnings.iter().any(|w| w.contains("singular point"));
+        let (before, past) = (at(-8e-4), at(-1.5e-3));
+        assert!(!said(&before), "{:?}", before.warnings);
+        assert!(said(&past), "{:?}", past.warnings);
+        assert!((past.rotation + 4.4567).abs() < 1e-3, "{}", past.rotation);
+    }
+
     #[test]
     fn the_periodic_start_is_taken_for_uniform_chains_only() {
         let device = crate::paper::actuator_cell(0.8e6);

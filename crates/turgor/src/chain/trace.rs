@@ -34,11 +34,12 @@ use super::solve::{admissible, loaded_chain, solver_options, ChainStart, CoupleF
 use super::{Chain, ChainEquilibrium, ChainLoad};
 use crate::error::{ConvergenceError, Error, InputError};
 use crate::folds::{trace_arclength_options, trace_outcome, FoldKind, TraceOptions, Vary};
-use turgor_bvp::arclength::unstable_directions;
-use turgor_bvp::multiseg::MultiFamily;
+use turgor_bvp::arclength::{first_branch_point, unstable_directions};
+use turgor_bvp::multiseg::{MultiFamily, MultiLinearization};
 use turgor_bvp::multiseg_arc::{
     multi_arclength, multi_resolve_on_mesh, multi_stages, MultiBranch, MultiBranchPoint,
 };
+use turgor_bvp::solver::Lobatto4;
 use turgor_bvp::{BvpError, SolverOptions};
 
 /// The name of the traced load in messages.
@@ -117,7 +118,8 @@ pub fn trace_couple(
     // starts at 0 because the start is reached by continuation, which passes no fold (a
     // uniform chain's start from its periodic cell is the same state wherever it has been
     // compared, but is not reached along a path).
-    let (model, start, _) = loaded_chain(chain, load, &opts.solve, ChainStart::Flaccid)?;
+    let (model, start, _, start_warnings) =
+        loaded_chain(chain, load, &opts.solve, ChainStart::Flaccid)?;
     // λ is the model's M/(Ȳ L̄) = 𝒜 μ̂.
     let scale = chain.lateral_length() / chain.mean_length();
     let family = CoupleFamily { base: model };
@@ -165,6 +167,7 @@ pub fn trace_couple(
         fold_tol: aopts.fold_tol,
         lambda_weight: aopts.lambda_weight,
         solver: sopts,
+        start_warnings,
     };
     assembly.run(&branch, stop, complete)
 }
@@ -177,6 +180,8 @@ struct Assembly<'a> {
     fold_tol: f64,
     lambda_weight: f64,
     solver: SolverOptions,
+    /// The start's warnings: its end loads' continuation passed a singular point if any.
+    start_warnings: Vec<String>,
 }
 
 impl Assembly<'_> {
@@ -236,6 +241,19 @@ impl Assembly<'_> {
         ))
     }
 
+    /// The first branch point among the first `evaluated` points of `branch`
+    /// ([`first_branch_point`], from the sign of the chain's Newton matrix's determinant,
+    /// [`MultiLinearization::det_sign`]; it is the same on the bisected meshes of every point
+    /// compared, the unit test below).
+    fn branch_point(&self, branch: &MultiBranch, evaluated: usize) -> Option<(usize, usize)> {
+        first_branch_point(branch, evaluated, |pt| {
+            let model = self.family.problem(pt.lambda);
+            MultiLinearization::<Lobatto4>::new(&model, &pt.solution)
+                .and_then(|mut lin| lin.det_sign(&model))
+                .ok()
+        })
+    }
+
     /// The outputs, folds and stability counts of a traced `branch`.
     fn run(&self, branch: &MultiBranch, stop: String, complete: bool) -> Result<ChainTrace, Error> {
         let (mut stop, mut complete) = (stop, complete);
@@ -284,18 +302,41 @@ impl Assembly<'_> {
         // for a uniform chain) and the exchange of stability at a simple fold (one direction)
         // would undercount.
         let first_fold = branch.folds.first().map(|f| f.point_index);
+        // A branch point past which counts would be given (for N > 1 only before the first
+        // fold) ends them.
+        let branch_point = self
+            .branch_point(branch, points.len())
+            .filter(|&(_, after)| n == 1 || first_fold.is_none_or(|f| after <= f));
+        let known = |j: usize| {
+            (n == 1 || first_fold.is_none_or(|f| j <= f))
+                && branch_point.is_none_or(|(_, after)| j < after)
+        };
         let stability_note = match unstable_directions(branch, beta, 0) {
+            // The count starts at 0 only for a start reached along a regular path.
+            _ if !self.start_warnings.is_empty() => Some(format!(
+                "the stability count is not given: {}",
+                self.start_warnings.join("; ")
+            )),
             Ok(counts) => {
                 for (j, (p, c)) in points.iter_mut().zip(counts).enumerate() {
-                    if n == 1 || first_fold.is_none_or(|f| j <= f) {
+                    if known(j) {
                         p.unstable_directions = Some(c);
                     }
                 }
-                (n > 1 && first_fold.is_some()).then(|| {
-                    "past the first fold of a chain of N > 1 cells the count is not given: several \
-                     directions (N for a uniform chain) may become unstable together there"
-                        .to_string()
-                })
+                match branch_point {
+                    Some((before, after)) => Some(format!(
+                        "a branch point lies between {COUPLE} = {:.6e} and {:.6e} (the \
+                         determinant of the Newton matrix changes sign there without a fold): \
+                         past it the count is not given",
+                        points[before].couple_hat, points[after].couple_hat
+                    )),
+                    None => (n > 1 && first_fold.is_some()).then(|| {
+                        "past the first fold of a chain of N > 1 cells the count is not given: \
+                         several directions (N for a uniform chain) may become unstable \
+                         together there"
+                            .to_string()
+                    }),
+                }
             }
             Err(e) => Some(format!("the stability count could not be followed: {e}")),
         };
@@ -306,5 +347,103 @@ impl Assembly<'_> {
             complete,
             stability_note,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::chain::SharedWalls;
+    use crate::{Cell, Natural, SolveOptions, Variant};
+    use turgor_bvp::multiseg::MultiLinearization;
+
+    /// The sign of the determinant of the Newton matrix at an equilibrium's state.
+    fn det_sign(eq: &ChainEquilibrium) -> f64 {
+        MultiLinearization::<turgor_bvp::solver::Lobatto4>::new(&eq.model, &eq.solution)
+            .and_then(|mut l| l.det_sign(&eq.model))
+            .unwrap()
+    }
+
+    #[test]
+    fn a_branch_point_ends_the_count_of_unstable_directions() {
+        // One cell's trace through its fold of the couple (𝒜 = ½, ℬ = 1e-4, Θ = π/2,
+        // 𝒫 = 1e-6, where a surface wall buckles under the couple): the count goes 0 → 1 at
+        // the fold (μ̂ = 3.6129e-3), and the determinant's sign with its parity, on every
+        // point's meshes (82 to 806 nodes) and on their bisections alike. Then the sign
+        // changes again near μ̂ = 2.70e-3 without a fold: a branch point, past which the
+        // count is not given, and the note says where.
+        let cell = Cell::symmetric(0.5, 1e-4, std::f64::consts::FRAC_PI_2).unwrap();
+        let chain = Chain::uniform(&cell, 1, SharedWalls::Double, Natural::Flaccid).unwrap();
+        let load = ChainLoad::uniform(1, cell.pressure_from_hat(1e-6));
+        let solve = SolveOptions {
+            tol: 1e-6,
+            variant: Variant::consistent(Natural::Flaccid),
+            ..SolveOptions::default()
+        };
+        let opts = TraceOptions {
+            vary: Vary::Moment,
+            direction: 1.0,
+            range: (-1.0, 1.0),
+            max_points: 400,
+            max_folds: Some(3),
+            solve,
+        };
+        let tr = trace_couple(&chain, &load, &opts, |_, _| Ok(())).unwrap();
+        assert_eq!(tr.folds.len(), 1);
+        let fine = |eq: &ChainEquilibrium| {
+            let sopts = solver_options(&solve, 1);
+            let (_, mut lin) = turgor_bvp::multiseg::solve_multi_fixed_mesh::<Lobatto4, _>(
+                &eq.model,
+                eq.solution.bisected(),
+                &sopts,
+            )
+            .unwrap();
+            lin.det_sign(&eq.model).unwrap()
+        };
+        let start = det_sign(&tr.points[0].equilibrium);
+        let given: Vec<_> = (tr.points.iter().enumerate())
+            .filter_map(|(i, p)| Some((i, p.unstable_directions?)))
+            .collect();
+        let last = given.last().unwrap().0;
+        assert!(given.iter().any(|&(_, c)| c == 1), "a count past the fold");
+        for &(i, count) in &given {
+            let p = &tr.points[i];
+            if p.fold.is_some() {
+                continue;
+            }
+            let parity = if count % 2 == 0 { 1.0 } else { -1.0 };
+            assert_eq!(
+                det_sign(&p.equilibrium) * start,
+                parity,
+                "point {i}, count {count}"
+            );
+        }
+        // The first point without a count is past the branch point: the sign there has
+        // turned without a fold, on both meshes.
+        let next = &tr.points[last + 1];
+        assert!(next.unstable_directions.is_none() && next.fold.is_none());
+        let before = &tr.points[last].equilibrium;
+        assert_eq!(det_sign(&next.equilibrium), -det_sign(before));
+        assert_eq!(fine(&next.equilibrium), -fine(before));
+        assert!(tr.points[last + 1..]
+            .iter()
+            .all(|p| p.unstable_directions.is_none()));
+        let mu = next.couple_hat;
+        assert!(mu > 2.6e-3 && mu < 2.75e-3, "{mu}");
+        let note = tr.stability_note.as_deref().unwrap();
+        assert!(note.contains("branch point"), "{note}");
+        // The paper's periodic cell is left–right symmetric by construction: its own trace
+        // (the same branch, the same fold) sees no branch point, so the mode that crosses
+        // zero in the chain of one cell breaks that symmetry, and the cell's count stays 1.
+        let load = crate::Load {
+            pressure: cell.pressure_from_hat(1e-6),
+            moment: 0.0,
+        };
+        let own = crate::folds::trace(&cell, &load, &opts, |_, _| Ok(())).unwrap();
+        assert!(own.stability_note.is_none(), "{:?}", own.stability_note);
+        assert!((own.folds[0].load_hat - tr.folds[0].couple_hat).abs() < 1e-8);
+        let counts = |t: &[Option<usize>]| t.iter().filter(|c| **c == Some(1)).count();
+        let own_counts: Vec<_> = own.points.iter().map(|p| p.unstable_directions).collect();
+        assert!(counts(&own_counts) > last, "{own_counts:?}");
     }
 }
