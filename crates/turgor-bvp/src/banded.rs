@@ -185,6 +185,14 @@ impl BandLu {
 mod tests {
     use super::*;
 
+    /// Deterministic pseudo-random numbers in [−½, ½) (a linear congruential generator).
+    fn lcg(seed: &mut u64) -> f64 {
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((*seed >> 33) as f64 / (1u64 << 31) as f64) - 0.5
+    }
+
     #[test]
     fn banded_lu_solves_a_system_that_needs_pivoting() {
         // A pentadiagonal-ish matrix with a zero diagonal entry (pivoting required).
@@ -192,12 +200,7 @@ mod tests {
         let (kl, ku) = (2, 1);
         let mut a = BandMatrix::zeros(n, kl, ku);
         let mut seed = 7u64;
-        let mut rng = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 33) as f64 / (1u64 << 31) as f64) - 0.5
-        };
+        let mut rng = || lcg(&mut seed);
         for i in 0..n {
             for j in i.saturating_sub(kl)..=(i + ku).min(n - 1) {
                 let v = if i == j && i == 3 { 0.0 } else { rng() };
@@ -218,12 +221,7 @@ mod tests {
     #[test]
     fn the_determinant_sign_is_the_dense_matrix_s() {
         let mut seed = 11u64;
-        let mut rng = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 33) as f64 / (1u64 << 31) as f64) - 0.5
-        };
+        let mut rng = || lcg(&mut seed);
         let mut negative = 0;
         for _ in 0..40 {
             let (n, kl, ku) = (7, 2, 1);

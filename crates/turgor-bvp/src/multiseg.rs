@@ -243,7 +243,10 @@ impl MultiSolution {
             .collect();
         Self {
             segments,
-            ..self.clone()
+            globals: self.globals.clone(),
+            max_residual: self.max_residual,
+            newton_iterations: self.newton_iterations,
+            noise: self.noise,
         }
     }
 

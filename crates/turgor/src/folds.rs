@@ -545,13 +545,10 @@ fn assemble(
                     p.unstable_directions = Some(c);
                 }
                 branch_point.map(|(before, after)| {
-                    format!(
-                        "a branch point lies between {} = {:.6e} and {:.6e} (the determinant \
-                         of the Newton matrix changes sign there without a fold): past it the \
-                         count is not given",
+                    branch_point_note(
                         opts.vary.name(),
                         points[before].load_hat,
-                        points[after].load_hat
+                        points[after].load_hat,
                     )
                 })
             }
@@ -566,6 +563,15 @@ fn assemble(
         complete,
         stability_note,
     })
+}
+
+/// The stability note of a trace with a branch point between the loads `before` and `after`
+/// of the load `name` (single cells and chains alike).
+pub(crate) fn branch_point_note(name: &str, before: f64, after: f64) -> String {
+    format!(
+        "a branch point lies between {name} = {before:.6e} and {after:.6e} (the determinant of \
+         the Newton matrix changes sign there without a fold): past it the count is not given"
+    )
 }
 
 /// The largest number of points of [`fold_moment`]'s search.

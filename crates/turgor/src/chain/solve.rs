@@ -371,7 +371,7 @@ fn evaluate(
 /// estimate is always the pair's Richardson estimate, and where it misses `error_tol` the
 /// adapted meshes are bisected as without the prediction (the halved solve, a third of the
 /// cost of the bisected one, wasted).
-pub(crate) const HALVED_PAIR_PREDICTION: f64 = 100.0;
+const HALVED_PAIR_PREDICTION: f64 = 100.0;
 
 /// The error estimate of the scheme `S`'s solution `coarse_sol` (its measures `coarse`):
 /// Richardson's, from the solution on the halved meshes if `halve_first` and that meets
@@ -501,6 +501,9 @@ fn end_loads(model: &ChainModel) -> [f64; 5] {
     [l.couple, l.force[0], l.force[1], l.gravity, l.weights]
 }
 
+/// The name of the end loads' continuation parameter in messages.
+const END_LOADS: &str = "end loads τ (fraction of the couple, force and gravity)";
+
 /// Apply the end loads and gravity of `target` to the converged state `sol` of `at` (same
 /// pressures, no end loads; `lin` its linearization, if at hand) by continuation: the state
 /// and its linearization there, and a warning if the path passed a singular point
@@ -519,7 +522,7 @@ fn apply_loads(
     let fail = |e| {
         convergence(
             e,
-            "end loads τ (fraction of the couple, force and gravity)",
+            END_LOADS,
             "smaller end loads or gravity: the chain may fold (snap through) or sag beyond \
              small deflections under them",
         )
@@ -530,7 +533,7 @@ fn apply_loads(
         Some(l) => l,
         None => MultiLinearization::new(at, sol).map_err(|cause| {
             single_failure(
-                "end loads τ (fraction of the couple, force and gravity)",
+                END_LOADS,
                 cause,
                 "the unloaded chain's Newton matrix is singular: other pressures",
             )
@@ -995,8 +998,6 @@ mod tests {
         }
     }
 
-    /// The periodic start is taken for single shared walls too (the §V device), and not for
-    /// a chain that is not uniform: other cells, other pressures, or one cell.
     #[test]
     fn a_couple_path_past_a_singular_point_is_said() {
         // A single-walled 3-cell chain with straight natural walls (from a census draw): its
@@ -1019,6 +1020,8 @@ mod tests {
         assert!((past.rotation + 4.4567).abs() < 1e-3, "{}", past.rotation);
     }
 
+    /// The periodic start is taken for single shared walls too (the §V device), and not for
+    /// a chain that is not uniform: other cells, other pressures, or one cell.
     #[test]
     fn the_periodic_start_is_taken_for_uniform_chains_only() {
         let device = crate::paper::actuator_cell(0.8e6);

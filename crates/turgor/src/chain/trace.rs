@@ -33,7 +33,9 @@ use super::outputs::{lobatto_data, measures};
 use super::solve::{admissible, loaded_chain, solver_options, ChainStart, CoupleFamily};
 use super::{Chain, ChainEquilibrium, ChainLoad};
 use crate::error::{ConvergenceError, Error, InputError};
-use crate::folds::{trace_arclength_options, trace_outcome, FoldKind, TraceOptions, Vary};
+use crate::folds::{
+    branch_point_note, trace_arclength_options, trace_outcome, FoldKind, TraceOptions, Vary,
+};
 use turgor_bvp::arclength::{first_branch_point, unstable_directions};
 use turgor_bvp::multiseg::{MultiFamily, MultiLinearization};
 use turgor_bvp::multiseg_arc::{
@@ -242,15 +244,11 @@ impl Assembly<'_> {
     }
 
     /// The first branch point among the first `evaluated` points of `branch`
-    /// ([`first_branch_point`], from the sign of the chain's Newton matrix's determinant,
-    /// [`MultiLinearization::det_sign`]; it is the same on the bisected meshes of every point
-    /// compared, the unit test below).
+    /// ([`first_branch_point`], from [`det_sign`]; the sign is the same on the bisected
+    /// meshes of every point compared, the unit test below).
     fn branch_point(&self, branch: &MultiBranch, evaluated: usize) -> Option<(usize, usize)> {
         first_branch_point(branch, evaluated, |pt| {
-            let model = self.family.problem(pt.lambda);
-            MultiLinearization::<Lobatto4>::new(&model, &pt.solution)
-                .and_then(|mut lin| lin.det_sign(&model))
-                .ok()
+            det_sign(&self.family.problem(pt.lambda), &pt.solution)
         })
     }
 
@@ -302,11 +300,18 @@ impl Assembly<'_> {
         // for a uniform chain) and the exchange of stability at a simple fold (one direction)
         // would undercount.
         let first_fold = branch.folds.first().map(|f| f.point_index);
-        // A branch point past which counts would be given (for N > 1 only before the first
-        // fold) ends them.
-        let branch_point = self
-            .branch_point(branch, points.len())
-            .filter(|&(_, after)| n == 1 || first_fold.is_none_or(|f| after <= f));
+        // A branch point past which counts would be given (for N > 1 only up to the first
+        // fold, so only those points are looked at; none without a count from the start)
+        // ends them.
+        let looked_at = match first_fold {
+            Some(f) if n > 1 => points.len().min(f + 1),
+            _ => points.len(),
+        };
+        let branch_point = if self.start_warnings.is_empty() {
+            self.branch_point(branch, looked_at)
+        } else {
+            None
+        };
         let known = |j: usize| {
             (n == 1 || first_fold.is_none_or(|f| j <= f))
                 && branch_point.is_none_or(|(_, after)| j < after)
@@ -324,11 +329,10 @@ impl Assembly<'_> {
                     }
                 }
                 match branch_point {
-                    Some((before, after)) => Some(format!(
-                        "a branch point lies between {COUPLE} = {:.6e} and {:.6e} (the \
-                         determinant of the Newton matrix changes sign there without a fold): \
-                         past it the count is not given",
-                        points[before].couple_hat, points[after].couple_hat
+                    Some((before, after)) => Some(branch_point_note(
+                        COUPLE,
+                        points[before].couple_hat,
+                        points[after].couple_hat,
                     )),
                     None => (n > 1 && first_fold.is_some()).then(|| {
                         "past the first fold of a chain of N > 1 cells the count is not given: \
@@ -350,18 +354,26 @@ impl Assembly<'_> {
     }
 }
 
+/// The sign of the determinant of `model`'s (4th-order) Newton matrix at `sol`
+/// ([`MultiLinearization::det_sign`]; `None` if it is singular).
+fn det_sign(
+    model: &super::model::ChainModel,
+    sol: &turgor_bvp::multiseg::MultiSolution,
+) -> Option<f64> {
+    MultiLinearization::<Lobatto4>::new(model, sol)
+        .and_then(|mut lin| lin.det_sign(model))
+        .ok()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::chain::SharedWalls;
     use crate::{Cell, Natural, SolveOptions, Variant};
-    use turgor_bvp::multiseg::MultiLinearization;
 
     /// The sign of the determinant of the Newton matrix at an equilibrium's state.
-    fn det_sign(eq: &ChainEquilibrium) -> f64 {
-        MultiLinearization::<turgor_bvp::solver::Lobatto4>::new(&eq.model, &eq.solution)
-            .and_then(|mut l| l.det_sign(&eq.model))
-            .unwrap()
+    fn sign_at(eq: &ChainEquilibrium) -> f64 {
+        det_sign(&eq.model, &eq.solution).unwrap()
     }
 
     #[test]
@@ -400,7 +412,7 @@ mod tests {
             .unwrap();
             lin.det_sign(&eq.model).unwrap()
         };
-        let start = det_sign(&tr.points[0].equilibrium);
+        let start = sign_at(&tr.points[0].equilibrium);
         let given: Vec<_> = (tr.points.iter().enumerate())
             .filter_map(|(i, p)| Some((i, p.unstable_directions?)))
             .collect();
@@ -413,7 +425,7 @@ mod tests {
             }
             let parity = if count % 2 == 0 { 1.0 } else { -1.0 };
             assert_eq!(
-                det_sign(&p.equilibrium) * start,
+                sign_at(&p.equilibrium) * start,
                 parity,
                 "point {i}, count {count}"
             );
@@ -423,7 +435,7 @@ mod tests {
         let next = &tr.points[last + 1];
         assert!(next.unstable_directions.is_none() && next.fold.is_none());
         let before = &tr.points[last].equilibrium;
-        assert_eq!(det_sign(&next.equilibrium), -det_sign(before));
+        assert_eq!(sign_at(&next.equilibrium), -sign_at(before));
         assert_eq!(fine(&next.equilibrium), -fine(before));
         assert!(tr.points[last + 1..]
             .iter()
