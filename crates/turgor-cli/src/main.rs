@@ -121,7 +121,7 @@ pub struct SolverArgs {
     #[arg(long, default_value_t = SolveOptions::default().error_tol, allow_hyphen_values = true)]
     error_tol: f64,
     /// Order of the discretization of the reported values: 6 (MIRK6) or 4 (Lobatto IIIA, the
-    /// continuation's); auto: 6 when --error-tol is below 3e-8, for cells and chains alike
+    /// continuation's); auto: for cells 6 when --error-tol is below 3e-8, for chains always 6
     /// (chain traces are 4th order)
     #[arg(long, value_enum, default_value_t = OrderArg::Auto)]
     order: OrderArg,

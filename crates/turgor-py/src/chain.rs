@@ -132,7 +132,7 @@ impl PyChain {
     /// (N·m per m) and `force` (N per m) at wall N, gravity `g` (m/s²) on contents of
     /// `content_density` and walls of `wall_density` (kg/m³). Returns a dict of the
     /// `turgor chain` JSON keys (`cells` and `walls` as dicts of arrays). `order`: 4 for the
-    /// 4th-order outputs, 6 for MIRK6's, None (default) 6 when `error_tol < 3e-8`, else 4.
+    /// 4th-order outputs, 6 for MIRK6's, None (default) 6 (for a chain at every `error_tol`).
     /// GIL released.
     #[pyo3(signature = (pressure, couple = 0.0, force = (0.0, 0.0), *, g = 0.0, content_density = 0.0, wall_density = 0.0, tol = 1e-4, max_nodes = 20_000, error_tol = 1e-9, order = None))]
     #[allow(clippy::too_many_arguments)]

@@ -684,7 +684,7 @@ pub(crate) fn options(
             return Err(input_err(InputError::range(
                 "order",
                 k as f64,
-                "4, 6 or None (6 when error_tol < 3e-8)",
+                "4, 6 or None (6 for chains, and for cells when error_tol < 3e-8)",
             )))
         }
     };

@@ -414,6 +414,47 @@ fn the_estimate_from_the_halved_meshes_bounds_the_error_of_the_adapted_ones() {
     }
 }
 
+#[test]
+fn at_loose_tolerances_the_distance_between_the_orders_bounds_the_sixth_orders_error() {
+    // Where the 4th- and 6th-order outputs on the adapted meshes differ by at most error_tol,
+    // the 6th-order ones are reported with that distance as their estimate, and nothing more is
+    // solved (the default order, Auto, is the 6th for chains at every error_tol). The distance
+    // is about the 4th order's error, far above the 6th's: within it of a tight solve
+    // (error_tol 1e-12), with room to spare — the §V device's 4-cell chain at 8 kPa at 1e-5,
+    // the symmetric 4-cell chain at 𝒫 = 0.1 at 1e-7.
+    let cell = Cell::symmetric(0.5, 1e-4, std::f64::consts::FRAC_PI_4).unwrap();
+    let device = turgor::paper::actuator_cell(0.8e6);
+    let cases = [
+        (&device, 4, SharedWalls::Single, 8e3, 1e-5),
+        (&cell, 4, SharedWalls::Double, 0.1, 1e-7),
+    ];
+    for (c, n, walls, pressure, error_tol) in cases {
+        let chain = Chain::uniform(c, n, walls, Natural::Flaccid).unwrap();
+        let load = ChainLoad::uniform(n, pressure);
+        let at = |error_tol| {
+            let opts = SolveOptions {
+                error_tol,
+                ..SolveOptions::default()
+            };
+            solve_chain(&chain, &load, &opts).unwrap()
+        };
+        let (eq, reference) = (at(error_tol), at(1e-12));
+        assert!(eq.sixth_order, "{n} cells at {error_tol:e}: the 6th order");
+        assert!(
+            2 * eq.nodes - 2 * n <= reference.nodes,
+            "{n} cells: {} nodes, reference {}",
+            eq.nodes,
+            reference.nodes
+        );
+        let err = distance(&eq, &reference);
+        assert!(
+            10.0 * err <= eq.error_estimate && eq.error_estimate <= error_tol,
+            "{n} cells: error {err:e}, estimate {:e}",
+            eq.error_estimate
+        );
+    }
+}
+
 /// A uniform chain under a uniform pressure is solved from its periodic cell copied along it
 /// (`solve_chain`); `ChainStart::Flaccid` follows the continuation from the flaccid chain
 /// instead. Two routes, one state: every output agrees within the two error estimates — the

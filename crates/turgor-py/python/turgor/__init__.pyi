@@ -229,8 +229,8 @@ class Chain:
         order: int | None = None,
     ) -> dict[str, Any]:
         """One state: the `turgor chain` JSON keys (`cells`, `walls` as dicts of arrays);
-        `order` 4 for the 4th-order outputs, 6 for MIRK6's, None (the default): 6 when
-        error_tol < 3e-8 (the default error_tol's), else 4."""
+        `order` 4 for the 4th-order outputs, 6 for MIRK6's, None (the default): 6 (for a
+        chain at every error_tol; a single cell's None is 6 only when error_tol < 3e-8)."""
     def sweep(
         self,
         pressures: Sequence[float],

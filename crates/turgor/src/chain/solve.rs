@@ -12,7 +12,7 @@ use super::start::{chain_model, flaccid_chain, periodic_chain, tiled_chain};
 use super::{Chain, ChainLoad};
 use crate::closure::Natural;
 use crate::error::{ConvergenceError, Error, InputError};
-use crate::solve::SolveOptions;
+use crate::solve::{Order, SolveOptions};
 use turgor_bvp::continuation::MAX_PATH_DEFECT;
 use turgor_bvp::multiseg::{
     multi_continuation, solve_multi_fixed_mesh, solve_multi_linearized, MultiFamily,
@@ -320,20 +320,34 @@ fn flaccid(
     })
 }
 
+/// Whether a chain's outputs come from the 6th-order scheme: unless `opts.order` is
+/// [`Order::Fourth`] (for chains [`Order::Auto`] is the 6th order at every `error_tol`, where
+/// the single cell keeps the 4th above [`crate::solve::SIXTH_ORDER_BELOW`]). With the
+/// two orders' distance as the estimate where it suffices ([`evaluate`]) and the halved pair
+/// ([`estimate`]) the 6th order was the cheaper at every `error_tol` measured (callgrind,
+/// one solve): the §V device's 4-cell chain at 8 kPa at 1e-5 42.2 M instructions against the
+/// 4th order's 44.8 M, at 1e-7 48.5 M against 70.5 M (estimates 1.1e-6 and 6.6e-9 on 448
+/// nodes, where the 4th order's were 2.0e-7 on 888 and 1.3e-8 on 1768); the symmetric 4-cell
+/// chain at 𝒫 = 0.1 and 1e-7 32.2 M against 34.5 M; the 100-cell one at 1e-6 452 M against
+/// 512 M.
+pub(super) fn sixth_order(opts: &SolveOptions) -> bool {
+    opts.order != Order::Fourth
+}
+
 /// The reported equilibrium at a converged state of `model` (its linearization `lin`), from
-/// the 6th-order scheme (MIRK6 on the adapted meshes, from the 4th-order solution) where
-/// [`SolveOptions::sixth_order`] says (the single cell's rule: below an `error_tol` of
-/// [`crate::solve::SIXTH_ORDER_BELOW`] unless `opts` fixes the order), else the 4th-order one,
-/// with its error estimate ([`estimate`]). (The §V device's 4-cell chain at 8 kPa, whose
-/// 4th-order meshes have 448 nodes: at `error_tol` 1e-6 the 4th order meets it with one
-/// bisection, 2.0e-7 on 888 nodes, in 32 % fewer instructions than the 6th's 1.1e-10 on as
-/// many; at 1e-7 it needs a second bisection, 1.3e-8 on 1768 nodes, 8 % more than the 6th
-/// order; the symmetric 4-cell chain at 𝒫 = 0.1 meets 1e-7 with one, 35 % fewer.)
+/// the 6th-order scheme (MIRK6 on the adapted meshes, from the 4th-order solution) unless
+/// [`sixth_order`] says otherwise, else the 4th-order one, with its error estimate.
 ///
-/// The 6th-order meshes have an even number of intervals (a node added where not), so that
-/// they have a halved mesh; the estimate starts from the pair (halved, adapted) where the
-/// difference between the two orders' outputs predicts that this pair meets `error_tol`
-/// ([`HALVED_PAIR_PREDICTION`]).
+/// The 6th-order estimate:
+/// - The distance between the two orders' outputs on the adapted meshes, where it meets
+///   `error_tol`. It estimates the 4th-order outputs' error there, so it bounds the 6th's,
+///   smaller by a factor of order `(h/ℓ)⁻²` (on the §V device's 4-cell chain 1.1e-6 against a
+///   halved-pair estimate of 6.6e-9); nothing more is solved.
+/// - Else Richardson's from the pair (halved meshes, adapted meshes), where that distance
+///   predicts the pair meets `error_tol` ([`HALVED_PAIR_PREDICTION`]): the 6th-order meshes
+///   have an even number of intervals (a node added where not), so that they have a halved
+///   mesh.
+/// - Else from bisections of the adapted meshes ([`estimate`]).
 fn evaluate(
     chain: &Chain,
     model: &ChainModel,
@@ -342,7 +356,7 @@ fn evaluate(
     opts: &SolveOptions,
 ) -> Result<ChainEquilibrium, Error> {
     let fourth = measures(model, sol, &lobatto_data(lin.stages()));
-    if opts.sixth_order() {
+    if sixth_order(opts) {
         let sopts = solver_options(opts, chain.len());
         let (s6, mut l6) =
             solve_multi_fixed_mesh::<Mirk6, _>(model, sol.with_even_meshes(), &sopts).map_err(
@@ -356,7 +370,12 @@ fn evaluate(
                 },
             )?;
         let sixth = measures(model, &s6, &solution_data(model, &mut l6));
-        let halve_first = fourth.distance(&sixth) / HALVED_PAIR_PREDICTION <= opts.error_tol;
+        let distance = fourth.distance(&sixth);
+        if distance <= opts.error_tol {
+            let noise = noise(&s6);
+            return report::<Mirk6>(chain, model, s6, &sixth, distance, noise, opts);
+        }
+        let halve_first = distance / HALVED_PAIR_PREDICTION <= opts.error_tol;
         estimate::<Mirk6>(chain, model, s6, sixth, opts, halve_first)
     } else {
         estimate::<Lobatto4>(chain, model, sol.clone(), fourth, opts, false)
@@ -397,7 +416,7 @@ fn estimate<S: Scheme>(
     // symmetric chain's rotation, exactly 0, comes out that large), which bisection does not
     // reduce. The estimate covers it (× 3, as the discretization part); bisecting goes on only
     // for the discretization part.
-    let noise_of = |s: &MultiSolution| 3.0 * if s.noise.is_finite() { s.noise } else { 0.0 };
+    let noise_of = noise;
     let mut noise = noise_of(&coarse_sol);
     // Bisect `sol` (error `error`) as often as the fall per bisection says the tolerance
     // needs, at least once (within the node budget): the levels in between are not solved
@@ -441,6 +460,12 @@ fn estimate<S: Scheme>(
         (current, bisections) = bisect(&fine_sol, richardson);
         coarse = fine;
     }
+}
+
+/// The round-off part of a solution's error estimate: 3 × its Newton iteration's noise
+/// level ([`MultiSolution::noise`]).
+fn noise(s: &MultiSolution) -> f64 {
+    3.0 * if s.noise.is_finite() { s.noise } else { 0.0 }
 }
 
 /// A failed re-solve of the error estimate.
