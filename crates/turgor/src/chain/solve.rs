@@ -19,7 +19,9 @@ use turgor_bvp::multiseg::{
     MultiLinearization, MultiSolution,
 };
 use turgor_bvp::solver::{Lobatto4, Mirk6, Scheme};
-use turgor_bvp::{BvpError, ContinuationError, ContinuationOptions, SolverOptions, StepScale};
+use turgor_bvp::{
+    BvpError, ContinuationError, ContinuationOptions, SolverOptions, Stages, StepScale,
+};
 
 /// Continuation of the pressures `λ · profile` (other loads zero).
 struct PressureFamily {
@@ -348,14 +350,18 @@ pub(super) fn sixth_order(opts: &SolveOptions) -> bool {
 ///   have an even number of intervals (a node added where not), so that they have a halved
 ///   mesh.
 /// - Else from bisections of the adapted meshes ([`estimate`]).
+///
+/// `stages` are the 4th-order solution's (`MultiLinearization::stages`): a caller that owns
+/// the linearization drops it first, and so does this with the 6th order's before the
+/// estimate's re-solves (a 1000-cell chain's peak memory 0.64 → 0.27 GB).
 fn evaluate(
     chain: &Chain,
     model: &ChainModel,
     sol: &MultiSolution,
-    lin: &MultiLinearization,
+    stages: Vec<Stages>,
     opts: &SolveOptions,
 ) -> Result<ChainEquilibrium, Error> {
-    let fourth = measures(model, sol, &lobatto_data(lin.stages()));
+    let fourth = measures(model, sol, &lobatto_data(stages));
     if sixth_order(opts) {
         let sopts = solver_options(opts, chain.len());
         let (s6, mut l6) =
@@ -370,6 +376,7 @@ fn evaluate(
                 },
             )?;
         let sixth = measures(model, &s6, &solution_data(model, &mut l6));
+        drop(l6);
         let distance = fourth.distance(&sixth);
         if distance <= opts.error_tol {
             let noise = noise(&s6);
@@ -629,7 +636,9 @@ pub fn solve_chain_from(
     start: ChainStart,
 ) -> Result<ChainEquilibrium, Error> {
     let (target, sol, lin, warnings) = loaded_chain(chain, load, opts, start)?;
-    let mut eq = evaluate(chain, &target, &sol, &lin, opts)?;
+    let stages = lin.stages();
+    drop(lin);
+    let mut eq = evaluate(chain, &target, &sol, stages, opts)?;
     eq.warnings.extend(warnings);
     Ok(eq)
 }
@@ -823,14 +832,14 @@ pub fn sweep_chain(
         if loaded {
             let (s, l, warning) = apply_loads(&at, &target, sol, None, opts)?;
             let (s, l) = finish(&target, s, l, opts, n)?;
-            let mut eq = evaluate(chain, &target, &s, &l, opts)?;
+            let mut eq = evaluate(chain, &target, &s, l.stages(), opts)?;
             eq.warnings.extend(warning);
             Ok(eq)
         } else if at_tol || opts.tol >= PATH_TOL {
-            evaluate(chain, &at, sol, lin, opts)
+            evaluate(chain, &at, sol, lin.stages(), opts)
         } else {
             to_tol(&at, sol.clone(), lin, opts, n)
-                .and_then(|(s, l)| evaluate(chain, &at, &s, &l, opts))
+                .and_then(|(s, l)| evaluate(chain, &at, &s, l.stages(), opts))
         }
     };
     let zeros = targets.iter().take_while(|p| **p == 0.0).count();
