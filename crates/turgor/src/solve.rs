@@ -50,7 +50,9 @@ pub struct SolveOptions {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Order {
     /// 6th order when `error_tol` is below [`SIXTH_ORDER_BELOW`], else 4th: the faster of the
-    /// two at that accuracy on the Fig. 3 sweep (fourth/fifth session measurements).
+    /// two at that accuracy on the Fig. 3 sweep (fourth/fifth session measurements). A chain's
+    /// outputs are the 6th order's at every `error_tol` (the faster there: docs/model.md
+    /// §8.6).
     #[default]
     Auto,
     /// The 4th-order Lobatto IIIA collocation of the continuation.
@@ -112,7 +114,8 @@ impl SolveOptions {
         Ok(())
     }
 
-    /// Whether the reported values come from the 6th-order scheme.
+    /// Whether a single cell's reported values come from the 6th-order scheme (a chain's:
+    /// unless `order` is [`Order::Fourth`]).
     pub fn sixth_order(&self) -> bool {
         match self.order {
             Order::Auto => self.error_tol < SIXTH_ORDER_BELOW,

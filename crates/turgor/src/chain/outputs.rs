@@ -334,7 +334,7 @@ pub struct ChainEquilibrium {
     /// Validity warnings (large strain).
     pub warnings: Vec<String>,
     /// Whether the outputs come from the 6th-order scheme (MIRK6; else the 4th-order
-    /// collocation), [`crate::SolveOptions::sixth_order`].
+    /// collocation): unless [`crate::SolveOptions::order`] is [`crate::Order::Fourth`].
     #[serde(skip)]
     pub sixth_order: bool,
     #[serde(skip)]

@@ -336,15 +336,16 @@ pub(super) fn sixth_order(opts: &SolveOptions) -> bool {
     opts.order != Order::Fourth
 }
 
-/// The reported equilibrium at a converged state of `model` (its linearization `lin`), from
+/// The reported equilibrium at a converged 4th-order state `sol` of `model`, from
 /// the 6th-order scheme (MIRK6 on the adapted meshes, from the 4th-order solution) unless
 /// [`sixth_order`] says otherwise, else the 4th-order one, with its error estimate.
 ///
 /// The 6th-order estimate:
 /// - The distance between the two orders' outputs on the adapted meshes, where it meets
 ///   `error_tol`. It estimates the 4th-order outputs' error there, so it bounds the 6th's,
-///   smaller by a factor of order `(h/ℓ)⁻²` (on the §V device's 4-cell chain 1.1e-6 against a
-///   halved-pair estimate of 6.6e-9); nothing more is solved.
+///   smaller by a factor of order `(ℓ/h)²` (`ℓ` the solution's length scale; on the §V
+///   device's 4-cell chain 1.1e-6 against a halved-pair estimate of 6.6e-9); nothing more
+///   is solved.
 /// - Else Richardson's from the pair (halved meshes, adapted meshes), where that distance
 ///   predicts the pair meets `error_tol` ([`HALVED_PAIR_PREDICTION`]): the 6th-order meshes
 ///   have an even number of intervals (a node added where not), so that they have a halved
@@ -353,7 +354,7 @@ pub(super) fn sixth_order(opts: &SolveOptions) -> bool {
 ///
 /// `stages` are the 4th-order solution's (`MultiLinearization::stages`): a caller that owns
 /// the linearization drops it first, and so does this with the 6th order's before the
-/// estimate's re-solves (a 1000-cell chain's peak memory 0.64 → 0.27 GB).
+/// estimate's re-solves (a 1000-cell chain's peak memory 0.64 → 0.41 GB).
 fn evaluate(
     chain: &Chain,
     model: &ChainModel,
