@@ -372,6 +372,42 @@ fn sixth_order_outputs_are_within_their_estimate_and_agree_with_fourth_order() {
     assert!(sixth.error_estimate < fourth.error_estimate);
 }
 
+/// A uniform chain of `n` cells `c` at `pressure` solved at `error_tol` with `order`, within
+/// its estimate of a tight solve (error_tol 1e-12) by at least the factor `margin`, and on
+/// its adapted meshes: the reference bisects them (2N segments) at least once, the solution
+/// at `error_tol` does not. Returns the solution.
+fn within_estimate_on_the_adapted_meshes(
+    (c, n, walls, pressure): (&Cell, usize, SharedWalls, f64),
+    error_tol: f64,
+    order: turgor::Order,
+    margin: f64,
+) -> ChainEquilibrium {
+    let chain = Chain::uniform(c, n, walls, Natural::Flaccid).unwrap();
+    let load = ChainLoad::uniform(n, pressure);
+    let at = |error_tol| {
+        let opts = SolveOptions {
+            order,
+            error_tol,
+            ..SolveOptions::default()
+        };
+        solve_chain(&chain, &load, &opts).unwrap()
+    };
+    let (eq, reference) = (at(error_tol), at(1e-12));
+    assert!(
+        2 * eq.nodes - 2 * n <= reference.nodes,
+        "{n} cells: {} nodes, reference {}",
+        eq.nodes,
+        reference.nodes
+    );
+    let err = distance(&eq, &reference);
+    assert!(
+        margin * err <= eq.error_estimate && eq.error_estimate <= error_tol,
+        "{n} cells: error {err:e}, estimate {:e}",
+        eq.error_estimate
+    );
+    eq
+}
+
 #[test]
 fn the_estimate_from_the_halved_meshes_bounds_the_error_of_the_adapted_ones() {
     // Where the two orders' outputs predict it, the 6th-order estimate comes from the pair
@@ -381,37 +417,9 @@ fn the_estimate_from_the_halved_meshes_bounds_the_error_of_the_adapted_ones() {
     // and the §V device's 2-cell chain at 8 kPa at 2e-8 with the 6th order.
     let cell = Cell::symmetric(0.5, 1e-4, std::f64::consts::FRAC_PI_4).unwrap();
     let device = turgor::paper::actuator_cell(0.8e6);
-    let cases = [
-        (&cell, 4, SharedWalls::Double, 0.1, 1e-9),
-        (&device, 2, SharedWalls::Single, 8e3, 2e-8),
-    ];
-    for (c, n, walls, pressure, error_tol) in cases {
-        let chain = Chain::uniform(c, n, walls, Natural::Flaccid).unwrap();
-        let load = ChainLoad::uniform(n, pressure);
-        let at = |error_tol| {
-            let opts = SolveOptions {
-                order: turgor::Order::Sixth,
-                error_tol,
-                ..SolveOptions::default()
-            };
-            solve_chain(&chain, &load, &opts).unwrap()
-        };
-        let (eq, reference) = (at(error_tol), at(1e-12));
-        // The reference bisects the adapted meshes (2N segments) at least once, the solution
-        // at error_tol does not.
-        assert!(
-            2 * eq.nodes - 2 * n <= reference.nodes,
-            "{n} cells: {} nodes, reference {}",
-            eq.nodes,
-            reference.nodes
-        );
-        let err = distance(&eq, &reference);
-        assert!(
-            err <= eq.error_estimate && eq.error_estimate <= error_tol,
-            "{n} cells: error {err:e}, estimate {:e}",
-            eq.error_estimate
-        );
-    }
+    let sixth = turgor::Order::Sixth;
+    within_estimate_on_the_adapted_meshes((&cell, 4, SharedWalls::Double, 0.1), 1e-9, sixth, 1.0);
+    within_estimate_on_the_adapted_meshes((&device, 2, SharedWalls::Single, 8e3), 2e-8, sixth, 1.0);
 }
 
 #[test]
@@ -419,39 +427,19 @@ fn at_loose_tolerances_the_distance_between_the_orders_bounds_the_sixth_orders_e
     // Where the 4th- and 6th-order outputs on the adapted meshes differ by at most error_tol,
     // the 6th-order ones are reported with that distance as their estimate, and nothing more is
     // solved (the default order, Auto, is the 6th for chains at every error_tol). The distance
-    // is about the 4th order's error, far above the 6th's: within it of a tight solve
-    // (error_tol 1e-12), with room to spare — the §V device's 4-cell chain at 8 kPa at 1e-5,
-    // the symmetric 4-cell chain at 𝒫 = 0.1 at 1e-7.
+    // is about the 4th order's error, far above the 6th's: within a tenth of it of a tight
+    // solve (error_tol 1e-12) — the §V device's 4-cell chain at 8 kPa at 1e-5 (measured:
+    // estimate 1.1e-6, error 2.4e-9), the symmetric 4-cell chain at 𝒫 = 0.1 at 1e-7 (4.2e-8,
+    // 6.7e-11).
     let cell = Cell::symmetric(0.5, 1e-4, std::f64::consts::FRAC_PI_4).unwrap();
     let device = turgor::paper::actuator_cell(0.8e6);
-    let cases = [
-        (&device, 4, SharedWalls::Single, 8e3, 1e-5),
-        (&cell, 4, SharedWalls::Double, 0.1, 1e-7),
-    ];
-    for (c, n, walls, pressure, error_tol) in cases {
-        let chain = Chain::uniform(c, n, walls, Natural::Flaccid).unwrap();
-        let load = ChainLoad::uniform(n, pressure);
-        let at = |error_tol| {
-            let opts = SolveOptions {
-                error_tol,
-                ..SolveOptions::default()
-            };
-            solve_chain(&chain, &load, &opts).unwrap()
-        };
-        let (eq, reference) = (at(error_tol), at(1e-12));
-        assert!(eq.sixth_order, "{n} cells at {error_tol:e}: the 6th order");
-        assert!(
-            2 * eq.nodes - 2 * n <= reference.nodes,
-            "{n} cells: {} nodes, reference {}",
-            eq.nodes,
-            reference.nodes
-        );
-        let err = distance(&eq, &reference);
-        assert!(
-            10.0 * err <= eq.error_estimate && eq.error_estimate <= error_tol,
-            "{n} cells: error {err:e}, estimate {:e}",
-            eq.error_estimate
-        );
+    let auto = turgor::Order::Auto;
+    for (case, error_tol) in [
+        ((&device, 4, SharedWalls::Single, 8e3), 1e-5),
+        ((&cell, 4, SharedWalls::Double, 0.1), 1e-7),
+    ] {
+        let eq = within_estimate_on_the_adapted_meshes(case, error_tol, auto, 10.0);
+        assert!(eq.sixth_order, "at {error_tol:e}: the 6th order");
     }
 }
 
