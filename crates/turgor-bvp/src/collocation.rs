@@ -184,7 +184,7 @@ pub fn jacobian<P: BvpProblem + ?Sized>(
 
     boundary_rows(problem, y, p, &mut ws.tmp, &mut a);
 
-    ws.jy_node.fill(0.0);
+    crate::problem::clear_jacobian(problem, &mut ws.jy_node);
     ws.jp_node.fill(0.0);
     problem.rhs_jacobian_batch(x, y, p, &mut ws.jy_node, &mut ws.jp_node);
     mid_jacobians(problem, p, ws);
@@ -355,7 +355,7 @@ fn interval_blocks<S: Shape>(shape: S, x: &[f64], ws: &Workspace, a: &mut AbdMat
 
 /// `∂f/∂y`, `∂f/∂p` at the interval midpoints of the last [`residual`] into `ws`.
 fn mid_jacobians<P: BvpProblem + ?Sized>(problem: &P, p: &[f64], ws: &mut Workspace) {
-    ws.jy_mid.fill(0.0);
+    crate::problem::clear_jacobian(problem, &mut ws.jy_mid);
     ws.jp_mid.fill(0.0);
     problem.rhs_jacobian_batch(&ws.xmid, &ws.ymid, p, &mut ws.jy_mid, &mut ws.jp_mid);
     ws.mid_jacobians_valid = true;

@@ -27,7 +27,7 @@ use crate::abd::{AbdLu, AbdMatrix};
 use crate::collocation::{boundary_rows, Dynamic, Fixed, Shape};
 use crate::error::BvpError;
 use crate::pool;
-use crate::problem::{BvpProblem, DataDerivative};
+use crate::problem::{jacobian_buffer, BvpProblem, DataDerivative};
 use crate::solver::{Sensitivity, Solution, SolverOptions};
 use crate::stages::{Linearized, StageScheme, Stages};
 
@@ -379,13 +379,13 @@ fn fill_jacobians<P: BvpProblem + ?Sized>(
 ) {
     let (n, k) = (problem.n_states(), problem.n_params());
     let nodes = x.len();
-    // The Jacobians must arrive zeroed.
+    // The Jacobians must arrive zeroed (`dfdy` unless the problem writes every entry).
     let zeroed = pool::zeroed;
-    zeroed(&mut ws.jy_node, nodes * n * n);
+    jacobian_buffer(problem, &mut ws.jy_node, nodes * n * n);
     zeroed(&mut ws.jp_node, nodes * n * k);
     problem.rhs_jacobian_batch(x, y, p, &mut ws.jy_node, &mut ws.jp_node);
     for r in 0..3 {
-        zeroed(&mut ws.jy_stage[r], (nodes - 1) * n * n);
+        jacobian_buffer(problem, &mut ws.jy_stage[r], (nodes - 1) * n * n);
         zeroed(&mut ws.jp_stage[r], (nodes - 1) * n * k);
         problem.rhs_jacobian_batch(
             &ws.xs[r],
@@ -970,6 +970,77 @@ mod tests {
         }
         for w in errs.windows(2) {
             assert!(w[0] / w[1] > 45.0, "{errs:?}");
+        }
+    }
+
+    /// Bratu with a Jacobian that writes its structural zeros (`dense`) or not, declaring
+    /// that it writes every entry either way.
+    struct Declared {
+        bratu: Bratu,
+        dense: bool,
+    }
+    impl BvpProblem for Declared {
+        fn n_states(&self) -> usize {
+            2
+        }
+        fn n_params(&self) -> usize {
+            0
+        }
+        fn n_left(&self) -> usize {
+            1
+        }
+        fn rhs(&self, s: f64, y: &[f64], p: &[f64], f: &mut [f64]) {
+            self.bratu.rhs(s, y, p, f);
+        }
+        fn rhs_jacobian(&self, s: f64, y: &[f64], p: &[f64], j: &mut [f64], jp: &mut [f64]) {
+            if self.dense {
+                j.fill(0.0);
+            }
+            self.bratu.rhs_jacobian(s, y, p, j, jp);
+        }
+        fn jacobian_writes_every_entry(&self) -> bool {
+            true
+        }
+        fn bc_left(&self, ya: &[f64], p: &[f64], g: &mut [f64]) {
+            self.bratu.bc_left(ya, p, g);
+        }
+        fn bc_left_jacobian(&self, ya: &[f64], p: &[f64], gy: &mut [f64], gp: &mut [f64]) {
+            self.bratu.bc_left_jacobian(ya, p, gy, gp);
+        }
+        fn bc_right(&self, yb: &[f64], p: &[f64], g: &mut [f64]) {
+            self.bratu.bc_right(yb, p, g);
+        }
+        fn bc_right_jacobian(&self, yb: &[f64], p: &[f64], gy: &mut [f64], gp: &mut [f64]) {
+            self.bratu.bc_right_jacobian(yb, p, gy, gp);
+        }
+    }
+
+    /// A problem whose Jacobian writes every entry gets unzeroed buffers, and the same
+    /// solution, bit for bit, under both schemes; one that only claims to shows in debug
+    /// builds, whose buffers arrive NaN-filled (the solve fails).
+    #[test]
+    fn a_jacobian_that_writes_every_entry_gets_unzeroed_buffers() {
+        let x = uniform(9);
+        let guess = || Solution::guess(x.clone(), vec![0.0; 18], vec![], 2).unwrap();
+        let opts = SolverOptions::default();
+        let bratu = || Bratu { lambda: 1.0 };
+        let dense = Declared {
+            bratu: bratu(),
+            dense: true,
+        };
+        let (a, _) = solve6(&bratu(), guess());
+        let (b, _) = solve6(&dense, guess());
+        assert_eq!(a.y, b.y);
+        let a = crate::solver::solve_fixed_mesh(&bratu(), guess(), &opts).unwrap();
+        let b = crate::solver::solve_fixed_mesh(&dense, guess(), &opts).unwrap();
+        assert_eq!(a.y, b.y);
+        if cfg!(debug_assertions) {
+            let sparse = Declared {
+                bratu: bratu(),
+                dense: false,
+            };
+            assert!(solve_fixed_mesh_linearized(&sparse, guess(), &opts).is_err());
+            assert!(crate::solver::solve_fixed_mesh(&sparse, guess(), &opts).is_err());
         }
     }
 }

@@ -61,8 +61,14 @@ pub trait MultiSegmentProblem {
 
     /// `f` of segment `seg` at the points `s` (`n` entries of `y` and `f` per point).
     fn rhs_batch(&self, seg: usize, s: &[f64], y: &[f64], g: &[f64], f: &mut [f64]);
-    /// `∂f/∂y` (n × n per point, arriving zeroed).
+    /// `∂f/∂y` (n × n per point, arriving zeroed unless
+    /// [`Self::jacobian_writes_every_entry`]).
     fn rhs_jacobian_batch(&self, seg: usize, s: &[f64], y: &[f64], g: &[f64], dfdy: &mut [f64]);
+    /// Whether [`Self::rhs_jacobian_batch`] of segment `seg` writes every entry of `dfdy`
+    /// ([`crate::BvpProblem::jacobian_writes_every_entry`]).
+    fn jacobian_writes_every_entry(&self, _seg: usize) -> bool {
+        false
+    }
     /// Whether `f` of segment `seg` depends on its globals at all (if not, no
     /// [`Self::rhs_globals_batch`] is evaluated).
     fn rhs_depends_on_globals(&self, _seg: usize) -> bool {
@@ -332,6 +338,9 @@ impl<P: MultiSegmentProblem + ?Sized> BvpProblem for AtGlobals<'_, P> {
     ) {
         self.problem
             .rhs_jacobian_batch(self.seg, s, y, &self.g, dfdy);
+    }
+    fn jacobian_writes_every_entry(&self) -> bool {
+        self.problem.jacobian_writes_every_entry(self.seg)
     }
     fn rhs_ds(&self, s: f64, y: &[f64], _p: &[f64], out: &mut [f64]) {
         self.problem.rhs_ds(self.seg, s, y, &self.g, out);

@@ -54,7 +54,8 @@ pub trait BvpProblem {
         }
     }
     /// [`Self::rhs_jacobian`] at the points `s` (ascending, as [`Self::rhs_batch`]): `n × n`
-    /// and `n × k` blocks per point, point after point, arriving zeroed.
+    /// and `n × k` blocks per point, point after point, arriving zeroed (unless
+    /// [`Self::jacobian_writes_every_entry`]).
     fn rhs_jacobian_batch(
         &self,
         s: &[f64],
@@ -73,6 +74,13 @@ pub trait BvpProblem {
                 &mut dfdp[j * n * k..(j + 1) * n * k],
             );
         }
+    }
+    /// Whether [`Self::rhs_jacobian_batch`] writes every entry of `dfdy` (its structural
+    /// zeros too): the solver then leaves its Jacobian buffers unzeroed before the call (a
+    /// chain of rods: 4–5 % of a solve's instructions). Debug builds fill them with NaN
+    /// instead, so that an entry left unwritten shows. `dfdp` still arrives zeroed.
+    fn jacobian_writes_every_entry(&self) -> bool {
+        false
     }
 
     /// `∂f/∂s` at `(s, y, p)` (n entries): zero for an autonomous system. The default takes
@@ -207,4 +215,28 @@ pub fn check_jacobians<P: BvpProblem + ?Sized>(problem: &P, s: f64, y: &[f64], p
         }
     }
     worst
+}
+
+/// Clear `buf`, `dfdy` buffer(s) for `problem`'s [`BvpProblem::rhs_jacobian_batch`]: zeroed,
+/// unless the problem writes every entry (then left as they are; NaN in debug builds, so that
+/// an entry it leaves unwritten shows).
+pub(crate) fn clear_jacobian<P: BvpProblem + ?Sized>(problem: &P, buf: &mut [f64]) {
+    if !problem.jacobian_writes_every_entry() {
+        buf.fill(0.0);
+    } else if cfg!(debug_assertions) {
+        buf.fill(f64::NAN);
+    }
+}
+
+/// Resize the `dfdy` buffer `buf` to `len` for `problem` ([`clear_jacobian`]), taking a pooled
+/// buffer first if it has none.
+pub(crate) fn jacobian_buffer<P: BvpProblem + ?Sized>(problem: &P, buf: &mut Vec<f64>, len: usize) {
+    if problem.jacobian_writes_every_entry() {
+        crate::pool::resize(buf, len);
+        if cfg!(debug_assertions) {
+            buf.fill(f64::NAN);
+        }
+    } else {
+        crate::pool::zeroed(buf, len);
+    }
 }

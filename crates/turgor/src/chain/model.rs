@@ -365,6 +365,8 @@ impl MultiSegmentProblem for ChainModel {
         let zc = self.centre_height(r, g);
         let n = ROD_STATES;
         for (y, j) in y.chunks_exact(n).zip(dfdy.chunks_exact_mut(n * n)) {
+            // Every entry written (`jacobian_writes_every_entry`): the structural zeros here.
+            j.fill(0.0);
             let (pt, p) = self.point(r, y, zc);
             let k = rod.kinematics_jacobian(&pt);
             for row in [0, 1, 3] {
@@ -385,6 +387,11 @@ impl MultiSegmentProblem for ChainModel {
                 j[row * n + 1] = -cs * self.loads.gravity * pt.alpha * dr;
             }
         }
+    }
+
+    /// Each point's block is zeroed and filled in [`Self::rhs_jacobian_batch`].
+    fn jacobian_writes_every_entry(&self, _r: usize) -> bool {
+        true
     }
 
     /// The rods' equations do not depend on the arclength explicitly.
