@@ -472,15 +472,30 @@ fn large_strain_is_warned_not_failed() {
 
 /// Beyond 𝒫 ≈ 2.15 the default cell has no equilibrium (its Hookean walls inflate without
 /// bound). Newton used to converge there to an inside-out root (t̂ = −2.26, B̂_eff = −33.5 at
-/// 𝒫 = 3, reported with a 5e-11 error estimate); now the run fails and says why.
+/// 𝒫 = 3, reported with a 5e-11 error estimate); now the run fails and says why — and so
+/// does a chain of such cells (its cells 6e3 L̄ wide at 𝒫 = 2.15; before the twelfth session
+/// it suggested a larger node budget or a looser tolerance instead).
 #[test]
 fn unbounded_inflation_is_an_error_not_an_inside_out_cell() {
-    let out = turgor(&["solve", "--pressure", "3", "--format", "json"]);
-    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
-    assert!(out.stdout.is_empty());
-    let msg = stderr(&out);
-    for w in ["target 3.000000e0", "inflates without bound", "Hooke"] {
-        assert!(msg.contains(w), "{msg:?} lacks {w:?}");
+    for args in [
+        &["solve", "--pressure", "3", "--format", "json"][..],
+        &[
+            "chain",
+            "--cells",
+            "2",
+            "--pressure",
+            "3",
+            "--format",
+            "json",
+        ],
+    ] {
+        let out = turgor(args);
+        assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+        assert!(out.stdout.is_empty());
+        let msg = stderr(&out);
+        for w in ["target 3.000000e0", "inflates without bound", "Hooke"] {
+            assert!(msg.contains(w), "{args:?}: {msg:?} lacks {w:?}");
+        }
     }
 }
 

@@ -974,7 +974,18 @@ fn evaluate_with<D: Discretization, L: Linearized>(
 }
 
 /// Width `w/L̄` beyond which a failed pressure continuation is reported as unbounded inflation.
-const INFLATED_WIDTH: f64 = 5.0;
+pub(crate) const INFLATED_WIDTH: f64 = 5.0;
+
+/// The suggestion after a pressure continuation that stopped at `reached` (𝒫) with a cell
+/// `w` wide (`w/L̄ > INFLATED_WIDTH`): no equilibrium at higher pressure.
+pub(crate) fn inflation_suggestion(what: &str, w: f64, reached: f64) -> String {
+    format!(
+        "a smaller target pressure: {what} inflates without bound (its width is {w:.3e} L̄ at \
+         𝒫 = {reached:.4e}); a wall obeying the model's linear Hooke's law has no equilibrium \
+         beyond a critical pressure (a membrane arc of relaxed radius R₀ stretches by 1/(1 − pR₀/Y)), \
+         and strains this large are outside the model anyway"
+    )
+}
 
 /// What to try after the continuation in `datum` stopped at `reached` because of `cause`,
 /// where the last converged width was `w` (dimensionless).
@@ -987,12 +998,7 @@ fn suggestion(datum: Datum, reached: f64, w: f64, cause: &turgor_bvp::BvpError) 
             .into();
     }
     match datum {
-        Datum::Pressure if w > INFLATED_WIDTH => format!(
-            "a smaller target pressure: the cell inflates without bound (its width is {w:.3e} L̄ at \
-             𝒫 = {reached:.4e}); a wall obeying the model's linear Hooke's law has no equilibrium \
-             beyond a critical pressure (a membrane arc of relaxed radius R₀ stretches by 1/(1 − pR₀/Y)), \
-             and strains this large are outside the model anyway"
-        ),
+        Datum::Pressure if w > INFLATED_WIDTH => inflation_suggestion("the cell", w, reached),
         Datum::Pressure => "a smaller target pressure, a larger node budget (--max-nodes) or a looser \
                             tolerance (--tol); at 𝒫 ≳ 1 strains are large and the model's Hooke's law is doubtful"
             .into(),

@@ -12,7 +12,7 @@ use super::start::{chain_model, flaccid_chain, periodic_chain, tiled_chain};
 use super::{Chain, ChainLoad};
 use crate::closure::Natural;
 use crate::error::{ConvergenceError, Error, InputError};
-use crate::solve::{Order, SolveOptions};
+use crate::solve::{inflation_suggestion, Order, SolveOptions, INFLATED_WIDTH};
 use turgor_bvp::continuation::MAX_PATH_DEFECT;
 use turgor_bvp::multiseg::{
     multi_continuation, solve_multi_fixed_mesh, solve_multi_linearized, MultiFamily,
@@ -741,18 +741,36 @@ fn pressure_path(
             &pressure_options(opts, chain.len()),
             |_, _, _, _| Ok::<(), Error>(()),
         )
-        .map_err(|e| {
-            convergence(
-                e,
-                "pressure (largest cell pressure, 𝒫)",
-                "a smaller pressure, a larger node budget (--max-nodes) or a looser tolerance \
-                 (--tol)",
-            )
-            .unwrap_or_else(|c| c)
-        })?;
+        .map_err(|e| pressure_failure(e, "pressure (largest cell pressure, 𝒫)"))?;
         at = family.problem(scale);
     }
     Ok((sol, lin, at))
+}
+
+/// The error of a pressure continuation (`what`: the parameter followed) that failed: where a
+/// cell of its last converged state is wider than [`INFLATED_WIDTH`], the chain has no
+/// equilibrium at higher pressure, and the suggestion says so.
+fn pressure_failure(e: ContinuationError<Error>, what: &'static str) -> Error {
+    let inflated = match &e {
+        ContinuationError::Failed(f) => widest_cell(&f.params)
+            .filter(|w| *w > INFLATED_WIDTH)
+            .map(|w| inflation_suggestion("a cell", w, f.reached)),
+        ContinuationError::Callback(_) => None,
+    };
+    let default = "a smaller pressure, a larger node budget (--max-nodes) or a looser tolerance \
+                   (--tol)";
+    convergence(e, what, inflated.as_deref().unwrap_or(default)).unwrap_or_else(|c| c)
+}
+
+/// The largest cell width `|c_j − c_{j−1}|/L̄` of a chain whose globals are `g` (`None` for
+/// no cells).
+fn widest_cell(g: &[f64]) -> Option<f64> {
+    (1..g.len() / 4)
+        .map(|i| {
+            let dc = WallGeometry::of(i, &g[4 * i..4 * i + 4]).dc;
+            dc[0].hypot(dc[1])
+        })
+        .reduce(f64::max)
 }
 
 /// The end couple `λ` (the model's `M/(Ȳ L̄)`) at the other loads of `base`: the family of a
@@ -853,14 +871,7 @@ pub fn sweep_chain(
             }
             Ok::<_, Error>((start, start_lin))
         };
-    let failed = |e| {
-        convergence(
-            e,
-            "pressure 𝒫",
-            "a smaller pressure, a larger node budget (--max-nodes) or a looser tolerance (--tol)",
-        )
-        .unwrap_or_else(|c| c)
-    };
+    let failed = |e| pressure_failure(e, "pressure 𝒫");
     if let Some(one) = periodic_chain(chain) {
         if zeros > 0 {
             flaccid_start(&mut on_row)?;
