@@ -77,7 +77,7 @@ pub trait BvpProblem {
     }
     /// Whether [`Self::rhs_jacobian_batch`] writes every entry of `dfdy` (its structural
     /// zeros too): the solver then leaves its Jacobian buffers unzeroed before the call (a
-    /// chain of rods: 4–5 % of a solve's instructions). Debug builds fill them with NaN
+    /// chain of rods: 3–5 % of a solve's instructions). Debug builds fill them with NaN
     /// instead, so that an entry left unwritten shows. `dfdp` still arrives zeroed.
     fn jacobian_writes_every_entry(&self) -> bool {
         false

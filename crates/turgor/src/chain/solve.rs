@@ -331,7 +331,7 @@ fn flaccid(
 /// 4th order's 44.8 M, at 1e-7 48.5 M against 70.5 M (estimates 1.1e-6 and 6.6e-9 on 448
 /// nodes, where the 4th order's were 2.0e-7 on 888 and 1.3e-8 on 1768); the symmetric 4-cell
 /// chain at 𝒫 = 0.1 and 1e-7 32.2 M against 34.5 M; the 100-cell one at 1e-6 452 M against
-/// 512 M.
+/// 512 M (all before the rods' Jacobians were written whole, 3–5 % less since).
 pub(super) fn sixth_order(opts: &SolveOptions) -> bool {
     opts.order != Order::Fourth
 }
@@ -741,18 +741,19 @@ fn pressure_path(
             &pressure_options(opts, chain.len()),
             |_, _, _, _| Ok::<(), Error>(()),
         )
-        .map_err(|e| pressure_failure(e, "pressure (largest cell pressure, 𝒫)"))?;
+        .map_err(|e| pressure_failure(chain, e, "pressure (largest cell pressure, 𝒫)"))?;
         at = family.problem(scale);
     }
     Ok((sol, lin, at))
 }
 
-/// The error of a pressure continuation (`what`: the parameter followed) that failed: where a
-/// cell of its last converged state is wider than [`INFLATED_WIDTH`], the chain has no
-/// equilibrium at higher pressure, and the suggestion says so.
-fn pressure_failure(e: ContinuationError<Error>, what: &'static str) -> Error {
+/// The error of a pressure continuation of `chain` (`what`: the parameter followed) that
+/// failed: where a cell of its last converged state is wider than [`INFLATED_WIDTH`] times its
+/// own mean length, the chain has no equilibrium at higher pressure, and the suggestion says
+/// so.
+fn pressure_failure(chain: &Chain, e: ContinuationError<Error>, what: &'static str) -> Error {
     let inflated = match &e {
-        ContinuationError::Failed(f) => widest_cell(&f.params)
+        ContinuationError::Failed(f) => widest_cell(chain, &f.params)
             .filter(|w| *w > INFLATED_WIDTH)
             .map(|w| inflation_suggestion("a cell", w, f.reached)),
         ContinuationError::Callback(_) => None,
@@ -762,13 +763,15 @@ fn pressure_failure(e: ContinuationError<Error>, what: &'static str) -> Error {
     convergence(e, what, inflated.as_deref().unwrap_or(default)).unwrap_or_else(|c| c)
 }
 
-/// The largest cell width `|c_j − c_{j−1}|/L̄` of a chain whose globals are `g` (`None` for
-/// no cells).
-fn widest_cell(g: &[f64]) -> Option<f64> {
+/// The largest cell width of `chain` at the globals `g`, each cell's `|c_j − c_{j−1}|` over its
+/// own mean length (`None` for no cells).
+fn widest_cell(chain: &Chain, g: &[f64]) -> Option<f64> {
+    let lref = chain.mean_length();
     (1..g.len() / 4)
         .map(|i| {
             let dc = WallGeometry::of(i, &g[4 * i..4 * i + 4]).dc;
-            dc[0].hypot(dc[1])
+            let own = chain.periodic_cell(i - 1).mean_length() / lref;
+            dc[0].hypot(dc[1]) / own
         })
         .reduce(f64::max)
 }
@@ -851,14 +854,19 @@ pub fn sweep_chain(
         if loaded {
             let (s, l, warning) = apply_loads(&at, &target, sol, None, opts)?;
             let (s, l) = finish(&target, s, l, opts, n)?;
-            let mut eq = evaluate(chain, &target, &s, l.stages(), opts)?;
+            let stages = l.stages();
+            drop(l);
+            let mut eq = evaluate(chain, &target, &s, stages, opts)?;
             eq.warnings.extend(warning);
             Ok(eq)
         } else if at_tol || opts.tol >= PATH_TOL {
             evaluate(chain, &at, sol, lin.stages(), opts)
         } else {
-            to_tol(&at, sol.clone(), lin, opts, n)
-                .and_then(|(s, l)| evaluate(chain, &at, &s, l.stages(), opts))
+            to_tol(&at, sol.clone(), lin, opts, n).and_then(|(s, l)| {
+                let stages = l.stages();
+                drop(l);
+                evaluate(chain, &at, &s, stages, opts)
+            })
         }
     };
     let zeros = targets.iter().take_while(|p| **p == 0.0).count();
@@ -871,7 +879,7 @@ pub fn sweep_chain(
             }
             Ok::<_, Error>((start, start_lin))
         };
-    let failed = |e| pressure_failure(e, "pressure 𝒫");
+    let failed = |e| pressure_failure(chain, e, "pressure 𝒫");
     if let Some(one) = periodic_chain(chain) {
         if zeros > 0 {
             flaccid_start(&mut on_row)?;
@@ -1087,5 +1095,22 @@ mod tests {
         );
         let single = Chain::uniform(&device, 1, SharedWalls::Single, Natural::Flaccid).unwrap();
         assert!(periodic_chain(&single).is_none());
+    }
+
+    #[test]
+    fn a_cell_is_inflated_relative_to_its_own_length() {
+        // Two cells, the second ten times as long: 6 L̄ wide is inflated for the first (its
+        // mean length is L̄), 30 L̄ wide is not for the second (3 of its own lengths).
+        let cell = Cell::symmetric(0.5, 1e-4, std::f64::consts::FRAC_PI_4).unwrap();
+        let mut chain = Chain::uniform(&cell, 2, SharedWalls::Double, Natural::Flaccid).unwrap();
+        chain.cells[1].top.length *= 10.0;
+        chain.cells[1].bottom.length *= 10.0;
+        // Globals per wall [Δc_x, Δc_z, φ, t] (wall 0: the clamp's reaction and t₀).
+        let mut g = vec![0.0; 12];
+        g[4] = 6.0;
+        g[8] = 30.0;
+        assert_eq!(widest_cell(&chain, &g), Some(6.0));
+        g[4] = 1.0;
+        assert_eq!(widest_cell(&chain, &g), Some(3.0));
     }
 }
