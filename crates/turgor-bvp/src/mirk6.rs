@@ -380,13 +380,12 @@ fn fill_jacobians<P: BvpProblem + ?Sized>(
     let (n, k) = (problem.n_states(), problem.n_params());
     let nodes = x.len();
     // The Jacobians must arrive zeroed (`dfdy` unless the problem writes every entry).
-    let zeroed = pool::zeroed;
     jacobian_buffer(problem, &mut ws.jy_node, nodes * n * n);
-    zeroed(&mut ws.jp_node, nodes * n * k);
+    pool::zeroed(&mut ws.jp_node, nodes * n * k);
     problem.rhs_jacobian_batch(x, y, p, &mut ws.jy_node, &mut ws.jp_node);
     for r in 0..3 {
         jacobian_buffer(problem, &mut ws.jy_stage[r], (nodes - 1) * n * n);
-        zeroed(&mut ws.jp_stage[r], (nodes - 1) * n * k);
+        pool::zeroed(&mut ws.jp_stage[r], (nodes - 1) * n * k);
         problem.rhs_jacobian_batch(
             &ws.xs[r],
             &ws.stages.y[r],

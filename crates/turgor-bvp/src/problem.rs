@@ -233,9 +233,7 @@ pub(crate) fn clear_jacobian<P: BvpProblem + ?Sized>(problem: &P, buf: &mut [f64
 pub(crate) fn jacobian_buffer<P: BvpProblem + ?Sized>(problem: &P, buf: &mut Vec<f64>, len: usize) {
     if problem.jacobian_writes_every_entry() {
         crate::pool::resize(buf, len);
-        if cfg!(debug_assertions) {
-            buf.fill(f64::NAN);
-        }
+        clear_jacobian(problem, buf);
     } else {
         crate::pool::zeroed(buf, len);
     }

@@ -353,8 +353,8 @@ pub(super) fn sixth_order(opts: &SolveOptions) -> bool {
 /// - Else from bisections of the adapted meshes ([`estimate`]).
 ///
 /// `stages` are the 4th-order solution's (`MultiLinearization::stages`): a caller that owns
-/// the linearization drops it first, and so does this with the 6th order's before the
-/// estimate's re-solves (a 1000-cell chain's peak memory 0.64 → 0.41 GB).
+/// the linearization drops it first ([`evaluate_owned`]), and so does this with the 6th
+/// order's before the estimate's re-solves (a 1000-cell chain's peak memory 0.64 → 0.41 GB).
 fn evaluate(
     chain: &Chain,
     model: &ChainModel,
@@ -380,7 +380,7 @@ fn evaluate(
         drop(l6);
         let distance = fourth.distance(&sixth);
         if distance <= opts.error_tol {
-            let noise = noise(&s6);
+            let noise = round_off(&s6);
             return report::<Mirk6>(chain, model, s6, &sixth, distance, noise, opts);
         }
         let halve_first = distance / HALVED_PAIR_PREDICTION <= opts.error_tol;
@@ -388,6 +388,20 @@ fn evaluate(
     } else {
         estimate::<Lobatto4>(chain, model, sol.clone(), fourth, opts, false)
     }
+}
+
+/// [`evaluate`] from the 4th-order linearization `lin` of `sol`, dropped before the
+/// re-solves (only its stages are needed).
+fn evaluate_owned(
+    chain: &Chain,
+    model: &ChainModel,
+    sol: &MultiSolution,
+    lin: MultiLinearization,
+    opts: &SolveOptions,
+) -> Result<ChainEquilibrium, Error> {
+    let stages = lin.stages();
+    drop(lin);
+    evaluate(chain, model, sol, stages, opts)
 }
 
 /// The 6th-order outputs' error estimate from the pair (halved mesh, adapted mesh) is tried
@@ -424,8 +438,7 @@ fn estimate<S: Scheme>(
     // symmetric chain's rotation, exactly 0, comes out that large), which bisection does not
     // reduce. The estimate covers it (× 3, as the discretization part); bisecting goes on only
     // for the discretization part.
-    let noise_of = noise;
-    let mut noise = noise_of(&coarse_sol);
+    let mut noise = round_off(&coarse_sol);
     // Bisect `sol` (error `error`) as often as the fall per bisection says the tolerance
     // needs, at least once (within the node budget): the levels in between are not solved
     // (the §V device's 4-cell chain at error_tol 1e-8 and 4th order needs two more bisections
@@ -446,7 +459,7 @@ fn estimate<S: Scheme>(
         .and_then(|half| solve_multi_fixed_mesh::<S, _>(model, half, &sopts).ok())
         .map(|(half_sol, mut half_lin)| {
             let half = measures(model, &half_sol, &solution_data(model, &mut half_lin));
-            (half.distance(&coarse) / divisor(1), noise_of(&half_sol))
+            (half.distance(&coarse) / divisor(1), round_off(&half_sol))
         });
     let (mut current, mut bisections) = match halved {
         Some((richardson, half_noise)) if richardson <= opts.error_tol => {
@@ -461,7 +474,7 @@ fn estimate<S: Scheme>(
             solve_multi_fixed_mesh::<S, _>(model, current, &sopts).map_err(estimate_failure)?;
         let fine = measures(model, &fine_sol, &solution_data(model, &mut fine_lin));
         let richardson = coarse.distance(&fine) / divisor(bisections);
-        noise = noise.max(noise_of(&fine_sol));
+        noise = noise.max(round_off(&fine_sol));
         if richardson <= opts.error_tol || 2 * fine_sol.nodes() > sopts.max_nodes {
             return report::<S>(chain, model, fine_sol, &fine, richardson, noise, opts);
         }
@@ -472,7 +485,7 @@ fn estimate<S: Scheme>(
 
 /// The round-off part of a solution's error estimate: 3 × its Newton iteration's noise
 /// level ([`MultiSolution::noise`]).
-fn noise(s: &MultiSolution) -> f64 {
+fn round_off(s: &MultiSolution) -> f64 {
     3.0 * if s.noise.is_finite() { s.noise } else { 0.0 }
 }
 
@@ -637,9 +650,7 @@ pub fn solve_chain_from(
     start: ChainStart,
 ) -> Result<ChainEquilibrium, Error> {
     let (target, sol, lin, warnings) = loaded_chain(chain, load, opts, start)?;
-    let stages = lin.stages();
-    drop(lin);
-    let mut eq = evaluate(chain, &target, &sol, stages, opts)?;
+    let mut eq = evaluate_owned(chain, &target, &sol, lin, opts)?;
     eq.warnings.extend(warnings);
     Ok(eq)
 }
@@ -854,19 +865,14 @@ pub fn sweep_chain(
         if loaded {
             let (s, l, warning) = apply_loads(&at, &target, sol, None, opts)?;
             let (s, l) = finish(&target, s, l, opts, n)?;
-            let stages = l.stages();
-            drop(l);
-            let mut eq = evaluate(chain, &target, &s, stages, opts)?;
+            let mut eq = evaluate_owned(chain, &target, &s, l, opts)?;
             eq.warnings.extend(warning);
             Ok(eq)
         } else if at_tol || opts.tol >= PATH_TOL {
             evaluate(chain, &at, sol, lin.stages(), opts)
         } else {
-            to_tol(&at, sol.clone(), lin, opts, n).and_then(|(s, l)| {
-                let stages = l.stages();
-                drop(l);
-                evaluate(chain, &at, &s, stages, opts)
-            })
+            to_tol(&at, sol.clone(), lin, opts, n)
+                .and_then(|(s, l)| evaluate_owned(chain, &at, &s, l, opts))
         }
     };
     let zeros = targets.iter().take_while(|p| **p == 0.0).count();
