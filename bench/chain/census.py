@@ -2,7 +2,7 @@
 """A correctness census of turgor's chains against the independent scipy peer.
 
 Draws random chains (fixed seed) over a box of parameters — N = 1…5, double and single shared
-walls, flaccid and straight natural curvature, 𝒜 0.3–1, ℬ 1e-5–1e-3, Θ 0.5–π/2,
+walls, flaccid and straight natural curvature, 𝒜 0.3–1, ℬ 1e-5–1e-3 (`--bending`), Θ 0.5–π/2,
 𝒫 1e-4–0.3, a couple μ̂ up to ±3e-3 on about half, gravity 𝒢 up to 1e-3 on a third of the
 symmetric cells; asymmetric cells and end forces through chain configs (TOML, SI numbers
 with L̄ = 1 m, Ȳ = 1 N/m) — and solves each with `turgor chain … --error-tol 1e-10` and
@@ -14,6 +14,7 @@ and uniformity where they hold).
 
     bench/chain/census                 # 95 cases (80 symmetric, 10 asymmetric, 5 end forces)
     bench/chain/census --cases 10 2 2  # fewer
+    bench/chain/census --cases 16 4 2 --bending 1e-7 1e-5 --seed 17  # stiff walls
 
 Writes target/chain-census/results.jsonl (one record per case) and prints a summary; exits 1
 if any case disagrees, fails in turgor only, or fails a check.
@@ -34,6 +35,7 @@ PEER = os.path.join(ROOT, "bench", "peer", "chain_peer.py")
 ENV = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
 PEER_TOL = 1e-8
 TURGOR = PY = OUT = None  # set by main()
+BENDING = (1e-5, 1e-3)  # the range of ℬ drawn (--bending)
 
 
 def peer_module():
@@ -219,7 +221,7 @@ def draw(rng, kind, idx):
          "shared": rng.choice(["double", "single"]),
          "natural": rng.choice(["flaccid", "straight"]),
          "aspect": round(rng.uniform(0.3, 1.0), 6),
-         "bending": float(f"{loguni(rng, 1e-5, 1e-3):.6g}"),
+         "bending": float(f"{loguni(rng, *BENDING):.6g}"),
          "theta": round(rng.uniform(0.5, math.pi / 2), 6),
          "P": float(f"{loguni(rng, 1e-4, 0.3):.6g}"),
          "mu": 0.0, "G": 0.0, "Fx": 0.0, "Fz": 0.0, "asym": None}
@@ -268,16 +270,18 @@ def one_case(c):
 
 
 def main():
-    global TURGOR, PY, OUT
+    global TURGOR, PY, OUT, BENDING
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cases", type=int, nargs=3, default=[80, 10, 5],
                     metavar=("SYMMETRIC", "ASYMMETRIC", "FORCE"))
     ap.add_argument("--seed", type=int, default=16)
+    ap.add_argument("--bending", type=float, nargs=2, default=list(BENDING), metavar=("LO", "HI"),
+                    help="the range of ℬ drawn, log-uniformly (default 1e-5 1e-3)")
     ap.add_argument("--turgor", default=os.path.join(ROOT, "target", "release", "turgor"))
     ap.add_argument("--python", default=sys.executable, help="python with scipy, for the peer")
     ap.add_argument("--out", default=os.path.join(ROOT, "target", "chain-census"))
     a = ap.parse_args()
-    TURGOR, PY, OUT = a.turgor, a.python, a.out
+    TURGOR, PY, OUT, BENDING = a.turgor, a.python, a.out, tuple(a.bending)
     os.makedirs(os.path.join(OUT, "configs"), exist_ok=True)
     rng = random.Random(a.seed)
     n_sym, n_asym, n_force = a.cases

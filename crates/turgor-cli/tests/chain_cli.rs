@@ -121,6 +121,33 @@ fn bad_chain_input_exits_2_naming_the_parameter() {
     }
 }
 
+/// A couple the chain cannot carry (its branch folds at μ̂ ≈ 1.556e-2 on the way): exit 1, no
+/// output, and the message says where the branch folds and which command follows it.
+#[test]
+fn a_chain_couple_past_its_fold_says_where_the_branch_folds() {
+    let o = turgor(&[
+        "chain",
+        "--cells",
+        "2",
+        "--moment",
+        "1",
+        "--pressure",
+        "0.01",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(o.stdout.is_empty());
+    let err = String::from_utf8_lossy(&o.stderr);
+    for needle in [
+        "folds (snap-through) at τ = 1.55",
+        "end couple μ̂ = M/(Ȳ L_L) = 1.5555",
+        "turgor trace --cells N --vary moment",
+    ] {
+        assert!(err.contains(needle), "{needle}: {err}");
+    }
+}
+
 #[test]
 fn chain_order_selects_the_scheme_of_the_outputs() {
     // 6th order (the default) and 4th order agree within their estimates.

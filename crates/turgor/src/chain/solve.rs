@@ -12,12 +12,15 @@ use super::start::{chain_model, flaccid_chain, periodic_chain, tiled_chain};
 use super::{Chain, ChainLoad};
 use crate::closure::Natural;
 use crate::error::{ConvergenceError, Error, InputError};
+use crate::folds::trace_arclength_options;
 use crate::solve::{inflation_suggestion, Order, SolveOptions, INFLATED_WIDTH};
+use std::ops::ControlFlow;
 use turgor_bvp::continuation::MAX_PATH_DEFECT;
 use turgor_bvp::multiseg::{
     multi_continuation, solve_multi_fixed_mesh, solve_multi_linearized, MultiFamily,
     MultiLinearization, MultiSolution,
 };
+use turgor_bvp::multiseg_arc::multi_arclength;
 use turgor_bvp::solver::{Lobatto4, Mirk6, Scheme};
 use turgor_bvp::{
     BvpError, ContinuationError, ContinuationOptions, SolverOptions, Stages, StepScale,
@@ -565,14 +568,29 @@ fn apply_loads(
         base: at.clone(),
         target: end_loads(target),
     };
-    let fail = |e| {
-        convergence(
+    let fail = |e: ContinuationError<Error>| {
+        // A fold stops the continuation past τ = 0 with Newton failing (no state beyond it on
+        // the branch) or its step leaving the branch; an inadmissible state (a cell turned
+        // inside out) or a first step that fails are no sign of one, and are not searched.
+        let at_fold = matches!(&e, ContinuationError::Failed(f)
+            if f.reached > 0.0 && !matches!(f.cause, BvpError::Inadmissible));
+        let mut e = convergence(
             e,
             END_LOADS,
             "smaller end loads or gravity: the chain may fold (snap through) or sag beyond \
              small deflections under them",
         )
-        .unwrap_or_else(|c| c)
+        .unwrap_or_else(|c| c);
+        if let (Error::Convergence(c), true) = (&mut e, at_fold) {
+            // Natural-parameter continuation passes no fold: one stopping it lies past the
+            // last converged τ, near the failed attempt.
+            let upto = (c.attempted + FOLD_SEARCH_BEYOND).min(1.0);
+            if let Some(tau) = first_load_fold(&family, sol, upto, opts) {
+                c.suggestion = fold_suggestion(target, tau);
+                c.fold = Some(tau);
+            }
+        }
+        e
     };
     // The start's factorization is the one the continuation's first tangent needs.
     let mut lin = match lin {
@@ -602,6 +620,87 @@ fn apply_loads(
         _ => None,
     };
     Ok((sol, lin, warning))
+}
+
+/// Chains of at most this many cells have the fold of a failed end-loads path located
+/// ([`first_load_fold`]; each of its up to [`FOLD_SEARCH_POINTS`] points is a solve of the
+/// whole chain).
+const FOLD_SEARCH_CELLS: usize = 100;
+
+/// Points of the pseudo-arclength path that looks for the fold ([`first_load_fold`]).
+const FOLD_SEARCH_POINTS: usize = 400;
+
+/// How far in `τ` past a failed attempt the fold is looked for ([`first_load_fold`]).
+const FOLD_SEARCH_BEYOND: f64 = 0.05;
+
+/// The first fold in `τ` of the end loads' path `family` from its unloaded state `sol`
+/// (pseudo-arclength, [`multi_arclength`]), with `0 < τ < upto ≤ 1`: where a failed
+/// continuation in `τ` stopped because the branch turns back (the chain's counterpart of
+/// [`crate::folds::first_moment_fold`]). `None` if there is none there, it is not found
+/// within [`FOLD_SEARCH_POINTS`] points, or the chain has more than [`FOLD_SEARCH_CELLS`]
+/// cells.
+fn first_load_fold(
+    family: &LoadFamily,
+    sol: &MultiSolution,
+    upto: f64,
+    opts: &SolveOptions,
+) -> Option<f64> {
+    let cells = family.base.cells();
+    if cells > FOLD_SEARCH_CELLS {
+        return None;
+    }
+    let aopts = trace_arclength_options(
+        (-1.0, upto),
+        (FOLD_SEARCH_POINTS, Some(1)),
+        solver_options(opts, cells),
+    );
+    let branch = multi_arclength(family, sol.clone(), 0.0, 1.0, &aopts, |_| {
+        ControlFlow::Continue(())
+    })
+    .ok()?;
+    branch
+        .folds
+        .first()
+        .map(|f| f.lambda)
+        .filter(|tau| *tau > 0.0 && *tau < upto)
+}
+
+/// What to try when the end loads' path of `target` folds at `tau`: the loads there, in the
+/// CLI's units, and the trace that follows the branch through the fold.
+fn fold_suggestion(target: &ChainModel, tau: f64) -> String {
+    let l = &target.loads;
+    let mut at = Vec::new();
+    if l.couple != 0.0 {
+        // μ̂ = M/(Ȳ L_L); the model's couple is M/(Ȳ L̄) and its wall lengths are over L̄.
+        at.push(format!(
+            "end couple μ̂ = M/(Ȳ L_L) = {:.6e}",
+            tau * l.couple / target.walls[0].length
+        ));
+    }
+    if l.gravity != 0.0 {
+        at.push(format!("gravity 𝒢 = ρ_c g L̄²/Ȳ = {:.6e}", tau * l.gravity));
+    }
+    if l.force != [0.0; 2] {
+        at.push(format!(
+            "end force F/Ȳ = ({:.6e}, {:.6e})",
+            tau * l.force[0],
+            tau * l.force[1]
+        ));
+    }
+    if l.weights != 0.0 {
+        at.push(format!("the walls' own weight × {tau:.6}"));
+    }
+    let loads = if at.is_empty() {
+        String::new()
+    } else {
+        format!(": {}", at.join(", "))
+    };
+    format!(
+        "smaller end loads or gravity: the branch folds (snap-through) at τ = {tau:.10e} of the \
+         loads asked{loads} (located by pseudo-arclength continuation), the largest fraction \
+         of them the chain carries on this branch; `turgor trace --cells N --vary moment` \
+         follows a couple's branch through its folds"
+    )
 }
 
 /// The warning of a load path whose end's Newton matrix has the other determinant sign than
@@ -1078,6 +1177,58 @@ mod tests {
         assert!(!said(&before), "{:?}", before.warnings);
         assert!(said(&past), "{:?}", past.warnings);
         assert!((past.rotation + 4.4567).abs() < 1e-3, "{}", past.rotation);
+    }
+
+    /// A couple past the branch's fold (a census draw, a stiff single cell): the continuation
+    /// in the end loads fails at τ ≈ 0.6706, and the error locates the fold there. The
+    /// couple at that fold is the one `trace_couple` finds along the couple's own branch (a
+    /// different parametrization: the couple as the arclength family's load, its fold on the
+    /// bisected meshes); they agree to 1.5e-7 relative (the discretization error of the path's
+    /// meshes at `tol` 1e-4), asserted to 1e-6.
+    #[test]
+    fn a_load_path_that_folds_says_where() {
+        let cell = Cell::symmetric(0.460343, 4.33002e-07, 0.702166).unwrap();
+        let chain = Chain::uniform(&cell, 1, SharedWalls::Single, Natural::Flaccid).unwrap();
+        let mu = 0.001467018;
+        let load = ChainLoad {
+            couple: mu * cell.moment_scale(),
+            ..ChainLoad::uniform(1, 0.00184498)
+        };
+        let solve = SolveOptions::default();
+        let Err(Error::Convergence(c)) = solve_chain(&chain, &load, &solve) else {
+            panic!("the couple lies past the fold");
+        };
+        let tau = c.fold.expect("the fold is located");
+        assert!((0.6706..0.6707).contains(&tau), "{tau}");
+        assert!(c.reached <= tau, "{} > {tau}", c.reached);
+        assert!(
+            c.suggestion.contains("folds (snap-through)"),
+            "{}",
+            c.suggestion
+        );
+        let opts = crate::folds::TraceOptions {
+            vary: crate::folds::Vary::Moment,
+            direction: 1.0,
+            range: (-1.0, 1.0),
+            max_points: 400,
+            max_folds: Some(1),
+            solve,
+        };
+        let unloaded = ChainLoad::uniform(1, 0.00184498);
+        let tr =
+            super::super::trace::trace_couple(&chain, &unloaded, &opts, |_, _| Ok(())).unwrap();
+        let traced = tr.folds[0].couple_hat;
+        assert!(
+            (tau * mu - traced).abs() < 1e-6 * traced,
+            "τ μ̂ = {:.10e}, traced {traced:.10e}",
+            tau * mu
+        );
+        let said = format!("μ̂ = M/(Ȳ L_L) = {:.6e}", tau * mu);
+        assert!(
+            c.suggestion.contains(&said),
+            "{} lacks {said}",
+            c.suggestion
+        );
     }
 
     /// The periodic start is taken for single shared walls too (the §V device), and not for
