@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """A correctness census of turgor's chains against the independent scipy peer.
 
-Draws random chains (fixed seed) over a box of parameters — N = 1…5, double and single shared
+Draws random chains (fixed seed) over a box of parameters — N = 1…5 (`--cells`), double and single shared
 walls, flaccid and straight natural curvature, 𝒜 0.3–1, ℬ 1e-5–1e-3 (`--bending`), Θ 0.5–π/2,
 𝒫 1e-4–0.3, a couple μ̂ up to ±3e-3 on about half, gravity 𝒢 up to 1e-3 on a third of the
 symmetric cells; asymmetric cells and end forces through chain configs (TOML, SI numbers
@@ -36,6 +36,7 @@ ENV = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_TH
 PEER_TOL = 1e-8
 TURGOR = PY = OUT = None  # set by main()
 BENDING = (1e-5, 1e-3)  # the range of ℬ drawn (--bending)
+CELLS = (1, 5)  # the range of N drawn (--cells)
 
 
 def peer_module():
@@ -217,7 +218,7 @@ def loguni(rng, lo, hi):
 
 def draw(rng, kind, idx):
     c = {"id": f"{kind}{idx:03d}", "kind": kind,
-         "N": rng.randint(1, 5),
+         "N": rng.randint(*CELLS),
          "shared": rng.choice(["double", "single"]),
          "natural": rng.choice(["flaccid", "straight"]),
          "aspect": round(rng.uniform(0.3, 1.0), 6),
@@ -270,18 +271,20 @@ def one_case(c):
 
 
 def main():
-    global TURGOR, PY, OUT, BENDING
+    global TURGOR, PY, OUT, BENDING, CELLS
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cases", type=int, nargs=3, default=[80, 10, 5],
                     metavar=("SYMMETRIC", "ASYMMETRIC", "FORCE"))
     ap.add_argument("--seed", type=int, default=16)
     ap.add_argument("--bending", type=float, nargs=2, default=list(BENDING), metavar=("LO", "HI"),
                     help="the range of ℬ drawn, log-uniformly (default 1e-5 1e-3)")
+    ap.add_argument("--cells", type=int, nargs=2, default=list(CELLS), metavar=("LO", "HI"),
+                    help="the range of N drawn, uniformly (default 1 5)")
     ap.add_argument("--turgor", default=os.path.join(ROOT, "target", "release", "turgor"))
     ap.add_argument("--python", default=sys.executable, help="python with scipy, for the peer")
     ap.add_argument("--out", default=os.path.join(ROOT, "target", "chain-census"))
     a = ap.parse_args()
-    TURGOR, PY, OUT, BENDING = a.turgor, a.python, a.out, tuple(a.bending)
+    TURGOR, PY, OUT, BENDING, CELLS = a.turgor, a.python, a.out, tuple(a.bending), tuple(a.cells)
     os.makedirs(os.path.join(OUT, "configs"), exist_ok=True)
     rng = random.Random(a.seed)
     n_sym, n_asym, n_force = a.cases
