@@ -15,12 +15,13 @@ use crate::error::{ConvergenceError, Error, InputError};
 use crate::folds::trace_arclength_options;
 use crate::solve::{inflation_suggestion, Order, SolveOptions, INFLATED_WIDTH};
 use std::ops::ControlFlow;
+use turgor_bvp::arclength::first_branch_point;
 use turgor_bvp::continuation::MAX_PATH_DEFECT;
 use turgor_bvp::multiseg::{
     multi_continuation, solve_multi_fixed_mesh, solve_multi_linearized, MultiFamily,
     MultiLinearization, MultiSolution,
 };
-use turgor_bvp::multiseg_arc::multi_arclength;
+use turgor_bvp::multiseg_arc::{multi_arclength, MultiBranchPoint};
 use turgor_bvp::solver::{Lobatto4, Mirk6, Scheme};
 use turgor_bvp::{
     BvpError, ContinuationError, ContinuationOptions, SolverOptions, Stages, StepScale,
@@ -556,13 +557,16 @@ const END_LOADS: &str = "end loads τ (fraction of the couple, force and gravity
 /// Apply the end loads and gravity of `target` to the converged state `sol` of `at` (same
 /// pressures, no end loads; `lin` its linearization, if at hand) by continuation: the state
 /// and its linearization there, and a warning if the path passed a singular point
-/// ([`passed_singular_point`]).
+/// ([`passed_singular_point`]). Where the continuation stops at a fold, the error says where
+/// if `locate_fold` ([`first_load_fold`]; a sweep's rows do not: a second or more per failed
+/// row).
 fn apply_loads(
     at: &ChainModel,
     target: &ChainModel,
     sol: &MultiSolution,
     lin: Option<MultiLinearization>,
     opts: &SolveOptions,
+    locate_fold: bool,
 ) -> Result<(MultiSolution, MultiLinearization, Option<String>), Error> {
     let family = LoadFamily {
         base: at.clone(),
@@ -572,8 +576,9 @@ fn apply_loads(
         // A fold stops the continuation past τ = 0 with Newton failing (no state beyond it on
         // the branch) or its step leaving the branch; an inadmissible state (a cell turned
         // inside out) or a first step that fails are no sign of one, and are not searched.
-        let at_fold = matches!(&e, ContinuationError::Failed(f)
-            if f.reached > 0.0 && !matches!(f.cause, BvpError::Inadmissible));
+        let at_fold = locate_fold
+            && matches!(&e, ContinuationError::Failed(f)
+                if f.reached > 0.0 && !matches!(f.cause, BvpError::Inadmissible));
         let mut e = convergence(
             e,
             END_LOADS,
@@ -585,9 +590,9 @@ fn apply_loads(
             // Natural-parameter continuation passes no fold: one stopping it lies past the
             // last converged τ, near the failed attempt.
             let upto = (c.attempted + FOLD_SEARCH_BEYOND).min(1.0);
-            if let Some(tau) = first_load_fold(&family, sol, upto, opts) {
-                c.suggestion = fold_suggestion(target, tau);
-                c.fold = Some(tau);
+            if let Some(found) = first_load_fold(&family, sol, upto, opts) {
+                c.suggestion = fold_suggestion(target, &found);
+                c.fold = Some(found.fold);
             }
         }
         e
@@ -633,18 +638,33 @@ const FOLD_SEARCH_POINTS: usize = 400;
 /// How far in `τ` past a failed attempt the fold is looked for ([`first_load_fold`]).
 const FOLD_SEARCH_BEYOND: f64 = 0.05;
 
+/// The first fold of an end loads' path ([`first_load_fold`]).
+struct LoadFold {
+    /// `τ` at the fold.
+    fold: f64,
+    /// The `τ` of the two points of the path between which it passed a branch point before
+    /// the fold (the Newton matrix's determinant changed sign with no fold between them), if
+    /// it did.
+    branch_point: Option<(f64, f64)>,
+}
+
 /// The first fold in `τ` of the end loads' path `family` from its unloaded state `sol`
 /// (pseudo-arclength, [`multi_arclength`]), with `0 < τ < upto ≤ 1`: where a failed
 /// continuation in `τ` stopped because the branch turns back (the chain's counterpart of
-/// [`crate::folds::first_moment_fold`]). `None` if there is none there, it is not found
-/// within [`FOLD_SEARCH_POINTS`] points, or the chain has more than [`FOLD_SEARCH_CELLS`]
-/// cells.
+/// [`crate::folds::first_moment_fold`]), and the first branch point before it, if any
+/// ([`first_branch_point`]): a uniform chain's branch meets branch points near its fold (its
+/// cells are copies: several eigenvalues vanish nearly together, docs/model.md §9.5), and a
+/// path through one may go on to a fold of another branch (4 double-walled cells at
+/// 𝒫 = 1e-3: the couple's trace folds at μ̂ = 7.7175e-3, the `τ` path passes a branch point
+/// between μ̂ = 7.61e-3 and 7.71e-3 and folds at 1.1868e-2). `None` if there is no fold
+/// there, it is not found within [`FOLD_SEARCH_POINTS`] points, or the chain has more than
+/// [`FOLD_SEARCH_CELLS`] cells.
 fn first_load_fold(
     family: &LoadFamily,
     sol: &MultiSolution,
     upto: f64,
     opts: &SolveOptions,
-) -> Option<f64> {
+) -> Option<LoadFold> {
     let cells = family.base.cells();
     if cells > FOLD_SEARCH_CELLS {
         return None;
@@ -658,23 +678,37 @@ fn first_load_fold(
         ControlFlow::Continue(())
     })
     .ok()?;
-    branch
+    let fold = branch
         .folds
         .first()
-        .map(|f| f.lambda)
-        .filter(|tau| *tau > 0.0 && *tau < upto)
+        .filter(|f| f.lambda > 0.0 && f.lambda < upto)?;
+    let sign = |pt: &MultiBranchPoint| {
+        let model = family.problem(pt.lambda);
+        MultiLinearization::<Lobatto4>::new(&model, &pt.solution)
+            .and_then(|mut lin| lin.det_sign(&model))
+            .ok()
+    };
+    let branch_point = first_branch_point(&branch, fold.point_index, sign)
+        .map(|(a, b)| (branch.points[a].lambda, branch.points[b].lambda));
+    Some(LoadFold {
+        fold: fold.lambda,
+        branch_point,
+    })
 }
 
-/// What to try when the end loads' path of `target` folds at `tau`: the loads there, in the
-/// CLI's units, and the trace that follows the branch through the fold.
-fn fold_suggestion(target: &ChainModel, tau: f64) -> String {
+/// What to try when the end loads' path of `target` folds (`found`): the loads there, in the
+/// CLI's units, a branch point passed before it, and the trace that follows a branch through
+/// its folds.
+fn fold_suggestion(target: &ChainModel, found: &LoadFold) -> String {
+    let tau = found.fold;
     let l = &target.loads;
+    // μ̂ = M/(Ȳ L_L); the model's couple is M/(Ȳ L̄) and its wall lengths are over L̄.
+    let couple_hat = |t: f64| t * l.couple / target.walls[0].length;
     let mut at = Vec::new();
     if l.couple != 0.0 {
-        // μ̂ = M/(Ȳ L_L); the model's couple is M/(Ȳ L̄) and its wall lengths are over L̄.
         at.push(format!(
             "end couple μ̂ = M/(Ȳ L_L) = {:.6e}",
-            tau * l.couple / target.walls[0].length
+            couple_hat(tau)
         ));
     }
     if l.gravity != 0.0 {
@@ -695,11 +729,24 @@ fn fold_suggestion(target: &ChainModel, tau: f64) -> String {
     } else {
         format!(": {}", at.join(", "))
     };
+    let before = found.branch_point.map_or(String::new(), |(a, b)| {
+        let couple = if l.couple != 0.0 {
+            format!(" (μ̂ = {:.4e} – {:.4e})", couple_hat(a), couple_hat(b))
+        } else {
+            String::new()
+        };
+        format!(
+            "; before it the path passed a branch point, between τ = {a:.4e} and {b:.4e}{couple} \
+             (the Newton matrix's determinant changed sign with no fold): past it the path is \
+             on another branch or its equilibria are unstable, and the branch of the unloaded \
+             chain may fold sooner"
+        )
+    });
     format!(
         "smaller end loads or gravity: the branch folds (snap-through) at τ = {tau:.10e} of the \
          loads asked{loads} (located by pseudo-arclength continuation), the largest fraction \
-         of them the chain carries on this branch; `turgor trace --cells N --vary moment` \
-         follows a couple's branch through its folds"
+         of them the chain carries on this branch{before}; `turgor trace --cells N --vary \
+         moment` follows a couple's branch through its folds"
     )
 }
 
@@ -782,7 +829,7 @@ pub(super) fn loaded_chain(
     let mut warnings = Vec::new();
     if loaded {
         let warning;
-        (sol, lin, warning) = apply_loads(&at, &target, &sol, Some(lin), opts)?;
+        (sol, lin, warning) = apply_loads(&at, &target, &sol, Some(lin), opts, true)?;
         warnings.extend(warning);
     }
     if loaded || !solved_to_tol {
@@ -962,7 +1009,7 @@ pub fn sweep_chain(
         let at = family.problem(p);
         let target = with(&template, vec![p; n], end_loads(&template));
         if loaded {
-            let (s, l, warning) = apply_loads(&at, &target, sol, None, opts)?;
+            let (s, l, warning) = apply_loads(&at, &target, sol, None, opts, false)?;
             let (s, l) = finish(&target, s, l, opts, n)?;
             let mut eq = evaluate_owned(chain, &target, &s, l, opts)?;
             eq.warnings.extend(warning);
@@ -1227,6 +1274,33 @@ mod tests {
         assert!(
             c.suggestion.contains(&said),
             "{} lacks {said}",
+            c.suggestion
+        );
+    }
+
+    /// A uniform double-walled chain meets a branch point near its fold (its cells are
+    /// copies): 4 cells at 𝒫 = 1e-3 under μ̂ = 0.05. The couple's own trace folds at
+    /// μ̂ = 7.7175e-3 (`turgor trace --cells 4`); the path in `τ` passes a branch point
+    /// between μ̂ = 7.61e-3 and 7.71e-3 and folds at 1.1868e-2, and the message says both.
+    #[test]
+    fn a_fold_past_a_branch_point_says_so() {
+        let cell = Cell::symmetric(0.5, 1e-4, std::f64::consts::FRAC_PI_4).unwrap();
+        let chain = Chain::uniform(&cell, 4, SharedWalls::Double, Natural::Flaccid).unwrap();
+        let mu = 0.05;
+        let load = ChainLoad {
+            couple: mu * cell.moment_scale(),
+            ..ChainLoad::uniform(4, 1e-3)
+        };
+        let Err(Error::Convergence(c)) = solve_chain(&chain, &load, &SolveOptions::default())
+        else {
+            panic!("the couple lies past the fold");
+        };
+        let tau = c.fold.expect("the fold is located");
+        assert!((tau * mu - 1.1868e-2).abs() < 1e-5, "{}", tau * mu);
+        assert!(
+            c.suggestion
+                .contains("passed a branch point, between τ = 1.52"),
+            "{}",
             c.suggestion
         );
     }
