@@ -1,20 +1,22 @@
 #!/usr/bin/env python3
 """A correctness census of turgor's chains against the independent scipy peer.
 
-Draws random chains (fixed seed) over a box of parameters — N = 1…5 (`--cells`), double and single shared
-walls, flaccid and straight natural curvature, 𝒜 0.3–1, ℬ 1e-5–1e-3 (`--bending`), Θ 0.5–π/2,
-𝒫 1e-4–0.3, a couple μ̂ up to ±3e-3 on about half, gravity 𝒢 up to 1e-3 on a third of the
-symmetric cells; asymmetric cells and end forces through chain configs (TOML, SI numbers
-with L̄ = 1 m, Ȳ = 1 N/m) — and solves each with `turgor chain … --error-tol 1e-10` and
-with bench/peer/chain_peer.py (tol 1e-8, good to ~1e-11). Every shared output is compared;
-a case disagrees when the largest difference exceeds max(1e-7, 100 × turgor's estimate).
-turgor's outputs are also checked for internal consistency (tip, rotation, mean curvature,
-widths and curvatures from the walls, the clamp's force and couple balance, mirror symmetry
-and uniformity where they hold).
+Draws random chains (fixed seed) over a box of parameters — N = 1…5 (`--cells`), double and
+single shared walls, flaccid and straight natural curvature, 𝒜 0.3–1, ℬ 1e-5–1e-3
+(`--bending`), Θ 0.5–π/2, 𝒫 1e-4–0.3, a couple μ̂ up to ±3e-3 on about half, gravity 𝒢 up to
+1e-3 on a third of the symmetric cells; asymmetric cells and end forces through chain
+configs (TOML, SI numbers with L̄ = 1 m, Ȳ = 1 N/m), and with `--pressures K` K chains with a
+pressure per cell (not uniform: turgor continues them from the flaccid chain) — and solves each with `turgor chain …
+--error-tol 1e-10` and with bench/peer/chain_peer.py (tol 1e-8, good to ~1e-11). Every
+shared output is compared; a case disagrees when the largest difference exceeds max(1e-7,
+100 × turgor's estimate). turgor's outputs are also checked for internal consistency (tip,
+rotation, mean curvature, widths and curvatures from the walls, the clamp's force and couple
+balance, mirror symmetry and uniformity where they hold).
 
     bench/chain/census                 # 95 cases (80 symmetric, 10 asymmetric, 5 end forces)
     bench/chain/census --cases 10 2 2  # fewer
-    bench/chain/census --cases 16 4 2 --bending 1e-7 1e-5 --seed 17  # stiff walls
+    bench/chain/census --cases 16 4 2 --bending 1e-7 1e-5 --seed 17  # thin walls (small ℬ)
+    bench/chain/census --cases 0 0 0 --pressures 12 --seed 19  # a pressure per cell
 
 Writes target/chain-census/results.jsonl (one record per case) and prints a summary; exits 1
 if any case disagrees, fails in turgor only, or fails a check.
@@ -149,7 +151,7 @@ def physical_checks(o, c):
         chk.append(("symmetric_rotation", o["rotation"]))
         chk.append(("symmetric_tip_z", o["tip_z_hat"]))
     if (c.get("asym") is None and c["shared"] == "double" and G == 0 and Fx == 0 and Fz == 0
-            and N > 1):
+            and N > 1 and not c.get("Ps")):
         # a uniform double-walled chain: N identical cells
         for j in range(1, N):
             for k in ("w_hat", "area_hat", "kappa_hat", "strain_max"):
@@ -175,9 +177,10 @@ def turgor_cmd(c):
 
 
 def peer_cmd(c, tol, sign=1.0):
+    pressure = ",".join(repr(p) for p in c["Ps"]) if c.get("Ps") else repr(c["P"])
     cmd = [PY, PEER, "--cells", str(c["N"]), "--aspect", repr(c["aspect"]),
            "--bending", repr(c["bending"]), "--theta", repr(c["theta"]),
-           "--pressure", repr(c["P"]), f"--moment={sign * c['mu']!r}",
+           "--pressure", pressure, f"--moment={sign * c['mu']!r}",
            f"--gravity={sign * c['G']!r}", "--shared-walls", c["shared"],
            "--natural", c["natural"], "--tol", repr(tol)]
     if c.get("asym"):
@@ -208,6 +211,8 @@ def write_config(c, path):
          f"force_x = {float(c['Fx'])!r}\nforce_z = {float(c['Fz'])!r}\n")
     if c["G"]:
         s += f"\n[gravity]\ng = 1.0\ncontent_density = {c['G']!r}\n"
+    for j, p in enumerate(c.get("Ps") or [], start=1):
+        s += f"\n[[cell]]\nindex = {j}\np = {p!r}\n"
     with open(path, "w") as f:
         f.write(s)
 
@@ -242,7 +247,12 @@ def draw(rng, kind, idx):
     if kind == "force":
         c["Fx"] = round(rng.uniform(-3e-4, 3e-4), 9)
         c["Fz"] = round(rng.uniform(-3e-4, 3e-4), 9)
-    if kind in ("asym", "force"):
+    if kind == "press":
+        # per-cell pressures, 0.3–3 × 𝒫 each: not a uniform chain, so turgor takes the
+        # continuation from the flaccid chain, not its periodic-cell start
+        c["N"] = max(c["N"], 2)
+        c["Ps"] = [float(f"{c['P'] * loguni(rng, 0.3, 3.0):.6g}") for _ in range(c["N"])]
+    if kind in ("asym", "force", "press"):
         c["config"] = os.path.join(OUT, "configs", f"{c['id']}.toml")
         write_config(c, c["config"])
     return c
@@ -275,6 +285,9 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cases", type=int, nargs=3, default=[80, 10, 5],
                     metavar=("SYMMETRIC", "ASYMMETRIC", "FORCE"))
+    ap.add_argument("--pressures", type=int, default=0, metavar="K",
+                    help="also K chains with a pressure per cell (0.3–3 × 𝒫 each), drawn after "
+                         "the others (default 0)")
     ap.add_argument("--seed", type=int, default=16)
     ap.add_argument("--bending", type=float, nargs=2, default=list(BENDING), metavar=("LO", "HI"),
                     help="the range of ℬ drawn, log-uniformly (default 1e-5 1e-3)")
@@ -284,6 +297,12 @@ def main():
     ap.add_argument("--python", default=sys.executable, help="python with scipy, for the peer")
     ap.add_argument("--out", default=os.path.join(ROOT, "target", "chain-census"))
     a = ap.parse_args()
+    if not 1 <= a.cells[0] <= a.cells[1]:
+        ap.error(f"--cells {a.cells[0]} {a.cells[1]}: need 1 <= LO <= HI")
+    if not 0 < a.bending[0] <= a.bending[1] <= 1:
+        ap.error(f"--bending {a.bending[0]} {a.bending[1]}: need 0 < LO <= HI <= 1")
+    if a.pressures < 0:
+        ap.error(f"--pressures {a.pressures}: need K >= 0")
     TURGOR, PY, OUT, BENDING, CELLS = a.turgor, a.python, a.out, tuple(a.bending), tuple(a.cells)
     os.makedirs(os.path.join(OUT, "configs"), exist_ok=True)
     rng = random.Random(a.seed)
@@ -291,6 +310,7 @@ def main():
     cases = [draw(rng, "sym", i) for i in range(n_sym)]
     cases += [draw(rng, "asym", i) for i in range(n_asym)]
     cases += [draw(rng, "force", i) for i in range(n_force)]
+    cases += [draw(rng, "press", i) for i in range(a.pressures)]
     recs = []
     with open(os.path.join(OUT, "results.jsonl"), "w") as f:
         for c in cases:

@@ -161,7 +161,8 @@ pub fn svg(state: &State) -> Reply {
 /// the warnings, the chain drawn ([`turgor::draw::chain_svg`]) and the timings.
 pub fn chain(state: &super::state::ChainState) -> Reply {
     let start = Instant::now();
-    let eq = match turgor::chain::solve_chain(
+    // Without the fold search of a failed end-loads continuation: the page must answer quickly.
+    let eq = match turgor::chain::solve_chain_without_fold_search(
         &state.chain,
         &state.load,
         &turgor::SolveOptions::default(),

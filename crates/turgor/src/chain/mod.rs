@@ -21,7 +21,10 @@ pub mod studies;
 mod trace;
 
 pub use outputs::{CellOutputs, ChainEquilibrium, Reaction, RodProfile, WallOutputs};
-pub use solve::{solve_chain, solve_chain_from, sweep_chain, ChainSensitivity, ChainStart};
+pub use solve::{
+    solve_chain, solve_chain_from, solve_chain_without_fold_search, sweep_chain, ChainSensitivity,
+    ChainStart,
+};
 pub use trace::{trace_couple, ChainFold, ChainTrace, ChainTracePoint};
 
 use crate::closure::Natural;

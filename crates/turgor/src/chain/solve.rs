@@ -9,6 +9,7 @@ use super::outputs::{
     cell_areas, lobatto_data, measures, solution_data, ChainEquilibrium, Measures,
 };
 use super::start::{chain_model, flaccid_chain, periodic_chain, tiled_chain};
+use super::trace::det_sign;
 use super::{Chain, ChainLoad};
 use crate::closure::Natural;
 use crate::error::{ConvergenceError, Error, InputError};
@@ -558,8 +559,8 @@ const END_LOADS: &str = "end loads τ (fraction of the couple, force and gravity
 /// pressures, no end loads; `lin` its linearization, if at hand) by continuation: the state
 /// and its linearization there, and a warning if the path passed a singular point
 /// ([`passed_singular_point`]). Where the continuation stops at a fold, the error says where
-/// if `locate_fold` ([`first_load_fold`]; a sweep's rows do not: a second or more per failed
-/// row).
+/// if `locate_fold` ([`first_load_fold`]; not for a sweep's rows, a trace's start or the
+/// explorer: a second or more per failure for a 4-cell chain).
 fn apply_loads(
     at: &ChainModel,
     target: &ChainModel,
@@ -574,11 +575,13 @@ fn apply_loads(
     };
     let fail = |e: ContinuationError<Error>| {
         // A fold stops the continuation past τ = 0 with Newton failing (no state beyond it on
-        // the branch) or its step leaving the branch; an inadmissible state (a cell turned
-        // inside out) or a first step that fails are no sign of one, and are not searched.
+        // the branch), its step leaving the branch, or a singular Newton matrix; other
+        // failures (an inadmissible state — a cell turned inside out —, the node budget) and a
+        // first step that fails are no sign of one, and are not searched.
         let at_fold = locate_fold
             && matches!(&e, ContinuationError::Failed(f)
-                if f.reached > 0.0 && !matches!(f.cause, BvpError::Inadmissible));
+                if f.reached > 0.0 && matches!(f.cause, BvpError::NewtonFailed { .. }
+                    | BvpError::PathDefect { .. } | BvpError::Singular { .. }));
         let mut e = convergence(
             e,
             END_LOADS,
@@ -587,10 +590,10 @@ fn apply_loads(
         )
         .unwrap_or_else(|c| c);
         if let (Error::Convergence(c), true) = (&mut e, at_fold) {
-            // Natural-parameter continuation passes no fold: one stopping it lies past the
-            // last converged τ, near the failed attempt.
-            let upto = (c.attempted + FOLD_SEARCH_BEYOND).min(1.0);
-            if let Some(found) = first_load_fold(&family, sol, upto, opts) {
+            // A fold that stops the continuation lies past the last τ it reached, near the
+            // failed attempt.
+            let range = (c.reached, (c.attempted + FOLD_SEARCH_BEYOND).min(1.0));
+            if let Some(found) = first_load_fold(&family, sol, range, opts) {
                 c.suggestion = fold_suggestion(target, &found);
                 c.fold = Some(found.fold);
             }
@@ -629,7 +632,9 @@ fn apply_loads(
 
 /// Chains of at most this many cells have the fold of a failed end-loads path located
 /// ([`first_load_fold`]; each of its up to [`FOLD_SEARCH_POINTS`] points is a solve of the
-/// whole chain).
+/// whole chain, and each point up to the fold one more factorization for the branch-point
+/// check: 0.1 s for a 2-cell chain, 0.8 s for the 4 cells of the unit test whose path curls
+/// by 8.9 rad).
 const FOLD_SEARCH_CELLS: usize = 100;
 
 /// Points of the pseudo-arclength path that looks for the fold ([`first_load_fold`]).
@@ -637,6 +642,11 @@ const FOLD_SEARCH_POINTS: usize = 400;
 
 /// How far in `τ` past a failed attempt the fold is looked for ([`first_load_fold`]).
 const FOLD_SEARCH_BEYOND: f64 = 0.05;
+
+/// A fold the search finds below the `τ` the continuation reached, by more than this
+/// relative margin (the search's meshes are adapted to `tol`, the continuation's to the
+/// looser path tolerance), is not the one that stopped it: the continuation jumped it.
+const FOLD_BELOW_REACHED: f64 = 1e-6;
 
 /// The first fold of an end loads' path ([`first_load_fold`]).
 struct LoadFold {
@@ -649,20 +659,22 @@ struct LoadFold {
 }
 
 /// The first fold in `τ` of the end loads' path `family` from its unloaded state `sol`
-/// (pseudo-arclength, [`multi_arclength`]), with `0 < τ < upto ≤ 1`: where a failed
-/// continuation in `τ` stopped because the branch turns back (the chain's counterpart of
+/// (pseudo-arclength, [`multi_arclength`]), with `reached ≤ τ < upto ≤ 1` (`range`; below
+/// `reached` by at most [`FOLD_BELOW_REACHED`]): where a failed continuation in `τ` that
+/// reached `reached` stopped because the branch turns back (the chain's counterpart of
 /// [`crate::folds::first_moment_fold`]), and the first branch point before it, if any
 /// ([`first_branch_point`]): a uniform chain's branch meets branch points near its fold (its
 /// cells are copies: several eigenvalues vanish nearly together, docs/model.md §9.5), and a
 /// path through one may go on to a fold of another branch (4 double-walled cells at
 /// 𝒫 = 1e-3: the couple's trace folds at μ̂ = 7.7175e-3, the `τ` path passes a branch point
-/// between μ̂ = 7.61e-3 and 7.71e-3 and folds at 1.1868e-2). `None` if there is no fold
-/// there, it is not found within [`FOLD_SEARCH_POINTS`] points, or the chain has more than
-/// [`FOLD_SEARCH_CELLS`] cells.
+/// between μ̂ = 7.61e-3 and 7.71e-3 and folds at 1.1868e-2). `None` if the path's first fold
+/// is not in that range (the continuation jumped one below `reached`), it is not found
+/// within [`FOLD_SEARCH_POINTS`] points, the pseudo-arclength continuation fails, or the
+/// chain has more than [`FOLD_SEARCH_CELLS`] cells.
 fn first_load_fold(
     family: &LoadFamily,
     sol: &MultiSolution,
-    upto: f64,
+    (reached, upto): (f64, f64),
     opts: &SolveOptions,
 ) -> Option<LoadFold> {
     let cells = family.base.cells();
@@ -681,13 +693,8 @@ fn first_load_fold(
     let fold = branch
         .folds
         .first()
-        .filter(|f| f.lambda > 0.0 && f.lambda < upto)?;
-    let sign = |pt: &MultiBranchPoint| {
-        let model = family.problem(pt.lambda);
-        MultiLinearization::<Lobatto4>::new(&model, &pt.solution)
-            .and_then(|mut lin| lin.det_sign(&model))
-            .ok()
-    };
+        .filter(|f| f.lambda >= reached * (1.0 - FOLD_BELOW_REACHED) && f.lambda < upto)?;
+    let sign = |pt: &MultiBranchPoint| det_sign(&family.problem(pt.lambda), &pt.solution);
     let branch_point = first_branch_point(&branch, fold.point_index, sign)
         .map(|(a, b)| (branch.points[a].lambda, branch.points[b].lambda));
     Some(LoadFold {
@@ -696,9 +703,9 @@ fn first_load_fold(
     })
 }
 
-/// What to try when the end loads' path of `target` folds (`found`): the loads there, in the
-/// CLI's units, a branch point passed before it, and the trace that follows a branch through
-/// its folds.
+/// What to try when the end loads' path of `target` folds (`found`): the loads there,
+/// dimensionless (as `turgor chain`'s flags), a branch point passed before it, and, with a
+/// couple, the trace that follows its branch through its folds.
 fn fold_suggestion(target: &ChainModel, found: &LoadFold) -> String {
     let tau = found.fold;
     let l = &target.loads;
@@ -742,11 +749,15 @@ fn fold_suggestion(target: &ChainModel, found: &LoadFold) -> String {
              chain may fold sooner"
         )
     });
+    let trace = if l.couple != 0.0 {
+        "; `turgor trace --cells N --vary moment` follows the couple's branch through its folds"
+    } else {
+        ""
+    };
     format!(
         "smaller end loads or gravity: the branch folds (snap-through) at τ = {tau:.10e} of the \
          loads asked{loads} (located by pseudo-arclength continuation), the largest fraction \
-         of them the chain carries on this branch{before}; `turgor trace --cells N --vary \
-         moment` follows a couple's branch through its folds"
+         of them the chain carries on this branch{before}{trace}"
     )
 }
 
@@ -795,19 +806,45 @@ pub fn solve_chain_from(
     opts: &SolveOptions,
     start: ChainStart,
 ) -> Result<ChainEquilibrium, Error> {
-    let (target, sol, lin, warnings) = loaded_chain(chain, load, opts, start)?;
+    solved(chain, load, opts, start, true)
+}
+
+/// [`solve_chain`] without locating the fold where its continuation in the end loads stops
+/// at one (the error then only says that the chain may fold): for callers that must answer
+/// quickly, as the explorer does — locating a fold takes up to [`FOLD_SEARCH_POINTS`]
+/// solves of the whole chain ([`first_load_fold`]).
+pub fn solve_chain_without_fold_search(
+    chain: &Chain,
+    load: &ChainLoad,
+    opts: &SolveOptions,
+) -> Result<ChainEquilibrium, Error> {
+    solved(chain, load, opts, ChainStart::Auto, false)
+}
+
+/// [`solve_chain_from`], locating a fold where the end loads' continuation stops at one if
+/// `locate_fold`.
+fn solved(
+    chain: &Chain,
+    load: &ChainLoad,
+    opts: &SolveOptions,
+    start: ChainStart,
+    locate_fold: bool,
+) -> Result<ChainEquilibrium, Error> {
+    let (target, sol, lin, warnings) = loaded_chain(chain, load, opts, start, locate_fold)?;
     let mut eq = evaluate_owned(chain, &target, &sol, lin, opts)?;
     eq.warnings.extend(warnings);
     Ok(eq)
 }
 
 /// The converged state of the chain under `load` on its adapted meshes, its model and its
-/// linearization: what [`solve_chain`] reports from (and a trace starts from).
+/// linearization: what [`solve_chain`] reports from (and a trace starts from); `locate_fold`
+/// as [`apply_loads`]'s.
 pub(super) fn loaded_chain(
     chain: &Chain,
     load: &ChainLoad,
     opts: &SolveOptions,
     start: ChainStart,
+    locate_fold: bool,
 ) -> Result<(ChainModel, MultiSolution, MultiLinearization, Vec<String>), Error> {
     chain.validate()?;
     load.validate(chain.len())?;
@@ -829,7 +866,7 @@ pub(super) fn loaded_chain(
     let mut warnings = Vec::new();
     if loaded {
         let warning;
-        (sol, lin, warning) = apply_loads(&at, &target, &sol, Some(lin), opts, true)?;
+        (sol, lin, warning) = apply_loads(&at, &target, &sol, Some(lin), opts, locate_fold)?;
         warnings.extend(warning);
     }
     if loaded || !solved_to_tol {
@@ -854,8 +891,14 @@ fn from_periodic_cell(
         return None;
     }
     let one = periodic_chain(chain)?;
-    let (_, cell, _, _) =
-        loaded_chain(&one, &ChainLoad::uniform(1, p), opts, ChainStart::Flaccid).ok()?;
+    let (_, cell, _, _) = loaded_chain(
+        &one,
+        &ChainLoad::uniform(1, p),
+        opts,
+        ChainStart::Flaccid,
+        false,
+    )
+    .ok()?;
     from_copies(pressurized, &cell, opts)
 }
 
@@ -1064,15 +1107,15 @@ pub fn sweep_chain(
                 } else {
                     Some(cell.clone())
                 };
-                let solved = cell_at_tol.and_then(|c| from_copies(&at, &c, opts));
-                match solved {
+                let copied = cell_at_tol.and_then(|c| from_copies(&at, &c, opts));
+                match copied {
                     Some((sol, lin)) => on_row(row(p, &sol, &lin, true)),
                     None => {
                         let load = ChainLoad {
                             pressures: vec![pressures[zeros + idx]; n],
                             ..loads.clone()
                         };
-                        on_row(solve_chain(chain, &load, opts))
+                        on_row(solved(chain, &load, opts, ChainStart::Auto, false))
                     }
                 }
             },
@@ -1186,6 +1229,7 @@ mod tests {
             &ChainLoad::uniform(1, p),
             &SolveOptions::default(),
             ChainStart::Flaccid,
+            false,
         )
         .unwrap();
         let guess = tiled_chain(&cell_state, 5);
@@ -1226,7 +1270,7 @@ mod tests {
         assert!((past.rotation + 4.4567).abs() < 1e-3, "{}", past.rotation);
     }
 
-    /// A couple past the branch's fold (a census draw, a stiff single cell): the continuation
+    /// A couple past the branch's fold (a census draw, a thin-walled single cell): the continuation
     /// in the end loads fails at τ ≈ 0.6706, and the error locates the fold there. The
     /// couple at that fold is the one `trace_couple` finds along the couple's own branch (a
     /// different parametrization: the couple as the arclength family's load, its fold on the
@@ -1296,6 +1340,7 @@ mod tests {
             panic!("the couple lies past the fold");
         };
         let tau = c.fold.expect("the fold is located");
+        assert!(c.reached <= tau, "{} > {tau}", c.reached);
         assert!((tau * mu - 1.1868e-2).abs() < 1e-5, "{}", tau * mu);
         assert!(
             c.suggestion

@@ -121,7 +121,7 @@ pub fn trace_couple(
     // uniform chain's start from its periodic cell is the same state wherever it has been
     // compared, but is not reached along a path).
     let (model, start, _, start_warnings) =
-        loaded_chain(chain, load, &opts.solve, ChainStart::Flaccid)?;
+        loaded_chain(chain, load, &opts.solve, ChainStart::Flaccid, false)?;
     // λ is the model's M/(Ȳ L̄) = 𝒜 μ̂.
     let scale = chain.lateral_length() / chain.mean_length();
     let family = CoupleFamily { base: model };
@@ -356,7 +356,7 @@ impl Assembly<'_> {
 
 /// The sign of the determinant of `model`'s (4th-order) Newton matrix at `sol`
 /// ([`MultiLinearization::det_sign`]; `None` if it is singular).
-fn det_sign(
+pub(super) fn det_sign(
     model: &super::model::ChainModel,
     sol: &turgor_bvp::multiseg::MultiSolution,
 ) -> Option<f64> {
