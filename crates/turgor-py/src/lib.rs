@@ -2,8 +2,8 @@
 //!
 //! A thin layer: every function converts its arguments, releases the GIL, calls the Rust
 //! library and converts the result. Bad input raises `ValueError` (naming the parameter);
-//! non-convergence raises `turgor.ConvergenceError` (a `RuntimeError`) with the attribute
-//! `pressure_reached`.
+//! non-convergence raises `turgor.ConvergenceError` (a `RuntimeError`) with the attributes
+//! `reached` (also `pressure_reached`), `target`, `attempted`, `what`, `suggestion` and `fold`.
 
 mod chain;
 mod folds;
@@ -37,6 +37,7 @@ pub(crate) fn to_py_err(py: Python<'_>, e: Error) -> PyErr {
             let _ = value.setattr("attempted", c.attempted);
             let _ = value.setattr("what", c.what);
             let _ = value.setattr("suggestion", c.suggestion);
+            let _ = value.setattr("fold", c.fold);
             err
         }
     }

@@ -81,3 +81,15 @@ def test_chain_from_cells_and_config(tmp_path):
     cfg = ROOT / "examples" / "moss.toml"
     moss = turgor.Chain.from_config(cfg, cells=2)
     assert len(moss) == 2 and moss.config_load["pressures"][0] > 0
+
+
+def test_a_chain_past_its_fold_says_where():
+    # 2 cells at 𝒫 = 0.01 under μ̂ = 1 (the CLI test's case): the end loads' continuation
+    # stops at the fold, τ = 0.015555 of the couple (`turgor trace --cells 2`: μ̂ = 1.5555481e-2).
+    cell = turgor.Cell.symmetric(0.5, 1e-4, np.pi / 4)
+    with pytest.raises(turgor.ConvergenceError) as info:
+        turgor.Chain(cell, 2).solve(0.01, couple=1.0 * 0.5)
+    e = info.value
+    assert e.fold is not None and e.reached <= e.fold
+    assert abs(e.fold - 1.5555481e-2) < 1e-8
+    assert "folds (snap-through)" in e.suggestion

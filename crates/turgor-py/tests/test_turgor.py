@@ -139,6 +139,13 @@ def test_moment_sweep_marks_states_beyond_the_fold():
     # With no row solved, the first failure is raised.
     with pytest.raises(turgor.ConvergenceError):
         turgor.sweep(cell, [1e-6], moment=0.01 * 0.5)
+    # A solve says where the branch folds (μ/(Ȳ L̄), the units of `reached`), as
+    # `fold_moment` (μ̂ = μ/(Ȳ L_L), here 𝒜 = 1/2) finds it: the solve's fold is located on
+    # the continuation's meshes, fold_moment's on bisected ones; they differ by 1.5e-6.
+    with pytest.raises(turgor.ConvergenceError) as info:
+        turgor.solve(cell, 1e-6, moment=0.01 * 0.5)
+    assert info.value.fold is not None and info.value.reached <= info.value.fold
+    assert abs(info.value.fold - 0.5 * cell.fold_moment(1e-6)) < 1e-5 * info.value.fold
 
 
 def test_non_convergence_raises_convergence_error():

@@ -64,6 +64,10 @@ class ConvergenceError(RuntimeError):
     """Which load was being continued."""
     suggestion: str
     """What to try (says when the branch folds or the cell inflates without bound)."""
+    fold: float | None
+    """Where the branch folds, when the continuation stopped at a fold that was located
+    (pseudo-arclength), in the units of `reached`: a cell's moment μ/(Ȳ L̄); for a chain the
+    fraction τ of its end loads (couple, force, gravity) at the fold. None otherwise."""
 
 class SurfaceWall:
     """A surface wall: Young's modulus E (Pa), thickness h (m), relaxed length L (m), exterior
