@@ -9,7 +9,7 @@ use super::outputs::{
     cell_areas, lobatto_data, measures, solution_data, ChainEquilibrium, Measures,
 };
 use super::start::{chain_model, flaccid_chain, periodic_chain, tiled_chain};
-use super::trace::det_sign;
+use super::trace::{det_sign, COUPLE};
 use super::{Chain, ChainLoad};
 use crate::closure::Natural;
 use crate::error::{ConvergenceError, Error, InputError};
@@ -633,8 +633,8 @@ fn apply_loads(
 /// Chains of at most this many cells have the fold of a failed end-loads path located
 /// ([`first_load_fold`]; each of its up to [`FOLD_SEARCH_POINTS`] points is a solve of the
 /// whole chain, and each point up to the fold one more factorization for the branch-point
-/// check: 0.1 s for a 2-cell chain, 0.8 s for the 4 cells of the unit test whose path curls
-/// by 8.9 rad).
+/// check: whole runs of `turgor chain` take 0.09 s for a 2-cell chain past its fold, 0.44 s
+/// for the 4 cells of the unit test whose path curls by 8.9 rad).
 const FOLD_SEARCH_CELLS: usize = 100;
 
 /// Points of the pseudo-arclength path that looks for the fold ([`first_load_fold`]).
@@ -713,10 +713,7 @@ fn fold_suggestion(target: &ChainModel, found: &LoadFold) -> String {
     let couple_hat = |t: f64| t * l.couple / target.walls[0].length;
     let mut at = Vec::new();
     if l.couple != 0.0 {
-        at.push(format!(
-            "end couple μ̂ = M/(Ȳ L_L) = {:.6e}",
-            couple_hat(tau)
-        ));
+        at.push(format!("{COUPLE} = {:.6e}", couple_hat(tau)));
     }
     if l.gravity != 0.0 {
         at.push(format!("gravity 𝒢 = ρ_c g L̄²/Ȳ = {:.6e}", tau * l.gravity));

@@ -45,7 +45,7 @@ use turgor_bvp::solver::Lobatto4;
 use turgor_bvp::{BvpError, SolverOptions};
 
 /// The name of the traced load in messages.
-const COUPLE: &str = "end couple μ̂ = M/(Ȳ L_L)";
+pub(super) const COUPLE: &str = "end couple μ̂ = M/(Ȳ L_L)";
 
 /// One state of a chain's traced branch.
 #[derive(Debug, Clone, PartialEq)]
