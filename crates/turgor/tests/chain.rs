@@ -232,6 +232,53 @@ fn the_clamped_wall_stretches_by_its_top_end_tension_under_gravity() {
     }
 }
 
+/// A floppy chain hangs from its clamp: 4 thin-walled (ℬ = 1e-7) cells at 𝒫 = 1e-6 under
+/// 𝒢 = 0.3 sag far under the smallest loads. The end loads' linear steps fail from the
+/// unloaded chain even at τ = 1e-5, and the loads are then applied in steps of ln τ from
+/// τ = 1e-7. The chain ends 2.65 L̄ below its clamp, its last cell folded (w = 0.10,
+/// κ̂ = −5.18). Reference: the independent scipy peer (`bench/peer/chain_peer.py --cells 4
+/// --bending 1e-7 --pressure 1e-6 --gravity 0.3 --tol 1e-8`); the two agree on every output
+/// to 3.1e-11, and on the last cell's curvature to 1.5e-10 relative (7.7e-10: the peer's own
+/// error at tol 1e-8, turgor at error_tol 1e-12 moving it by 2.9e-13).
+#[test]
+fn a_floppy_chain_hangs_from_its_clamp() {
+    let cell = Cell::symmetric(0.5, 1e-7, FRAC_PI_4).unwrap();
+    let n = 4;
+    let chain = Chain::uniform(&cell, n, SharedWalls::Double, Natural::Flaccid).unwrap();
+    let gravity = Gravity {
+        acceleration: 1.0,
+        // 𝒢 = ρ_c g L̄²/Ȳ = 0.3
+        content_density: 0.3 * cell.mean_stretching_modulus() / cell.mean_length().powi(2),
+        wall_density: 0.0,
+    };
+    let l = ChainLoad {
+        gravity,
+        ..load(&cell, n, 1e-6, 0.0)
+    };
+    let opts = SolveOptions {
+        error_tol: 1e-10,
+        ..consistent(Natural::Flaccid)
+    };
+    let c = solve_chain(&chain, &l, &opts).unwrap();
+    assert!(c.error_estimate < 1e-10, "{}", c.error_estimate);
+    for (what, got, peer) in [
+        ("tip ẑ", c.tip_z_hat, -2.6548312089622423),
+        ("rotation", c.rotation, -0.7040739301788356),
+        ("cell 1 ŵ", c.cells[0].w_hat, 0.8914950190274329),
+        ("cell 4 ŵ", c.cells[3].w_hat, 0.10379797468088849),
+    ] {
+        assert!(
+            (got - peer).abs() < 1e-9,
+            "{what}: {got} against the peer's {peer}"
+        );
+    }
+    let (got, peer) = (c.cells[3].kappa_hat, -5.184284739535886);
+    assert!(
+        rel(got, peer) < 1e-9,
+        "cell 4 κ̂: {got} against the peer's {peer}"
+    );
+}
+
 /// Maxwell reciprocity of the chain, `∂A_total/∂M |_p = ∂β/∂p |_M`, with exact derivatives:
 /// single and double walls, symmetric and asymmetric cells, with and without a couple. The
 /// collocation equations are not exactly variational: the ratio's distance from 1 is a

@@ -17,7 +17,7 @@ use crate::folds::trace_arclength_options;
 use crate::solve::{inflation_suggestion, Order, SolveOptions, INFLATED_WIDTH};
 use std::ops::ControlFlow;
 use turgor_bvp::arclength::first_branch_point;
-use turgor_bvp::continuation::MAX_PATH_DEFECT;
+use turgor_bvp::continuation::{ContinuationFailure, MAX_PATH_DEFECT};
 use turgor_bvp::multiseg::{
     multi_continuation, solve_multi_fixed_mesh, solve_multi_linearized, MultiFamily,
     MultiLinearization, MultiSolution,
@@ -202,6 +202,32 @@ fn load_options(opts: &SolveOptions, cells: usize) -> ContinuationOptions {
         max_path_defect: MAX_PATH_DEFECT,
         solver: path_solver(opts, cells),
     }
+}
+
+/// The options of the end loads' continuation when its linear steps ([`load_options`]) fail
+/// from the unloaded chain: steps in `ln τ`, the first to `τ = 1e-7` (100× below the linear
+/// steps' smallest, lowered 100-fold while it fails), then growing as in pressure
+/// ([`pressure_options`]). 60 cells at 𝒫 = 1e-3 under 𝒢 = 0.3, whose linear steps fail even
+/// at τ = 1e-5, so reach τ = 0.146 before a cell turns inside out, as the pseudo-arclength
+/// path does.
+fn first_load_options(opts: &SolveOptions, cells: usize) -> ContinuationOptions {
+    ContinuationOptions {
+        scale: StepScale::Log { floor: 1e-7 },
+        initial_step: 0.5,
+        max_step: 1.5,
+        min_step: 1e-4,
+        ..load_options(opts, cells)
+    }
+}
+
+/// Whether a continuation failed at its first step, by Newton failing or leaving the branch
+/// (not by an inadmissible state or the node budget, which smaller steps do not mend).
+fn first_step_failed(f: &ContinuationFailure) -> bool {
+    f.reached == 0.0
+        && matches!(
+            f.cause,
+            BvpError::NewtonFailed { .. } | BvpError::PathDefect { .. }
+        )
 }
 
 fn convergence<E>(
@@ -612,16 +638,31 @@ fn apply_loads(
         })?,
     };
     let start_sign = lin.det_sign(at).ok();
-    let (sol, mut lin) = multi_continuation(
-        &family,
-        sol.clone(),
-        Some(lin),
-        0.0,
-        &[1.0],
-        &load_options(opts, at.cells()),
-        |_, _, _, _| Ok::<(), Error>(()),
-    )
-    .map_err(fail)?;
+    let follow = |options: &ContinuationOptions, lin: MultiLinearization| {
+        multi_continuation(
+            &family,
+            sol.clone(),
+            Some(lin),
+            0.0,
+            &[1.0],
+            options,
+            |_, _, _, _| Ok::<(), Error>(()),
+        )
+    };
+    let (sol, mut lin) = match follow(&load_options(opts, at.cells()), lin) {
+        Ok(done) => done,
+        // Not even the smallest linear step from the unloaded chain converged: a floppy
+        // chain's response to its first loads is large and soon saturates (a long chain
+        // hanging under gravity), so the loads are applied again in steps of ln τ from far
+        // smaller ones ([`first_load_options`]).
+        Err(ContinuationError::Failed(f)) if first_step_failed(&f) => {
+            let lin = MultiLinearization::new(at, sol).map_err(|cause| {
+                single_failure(END_LOADS, cause, "other pressures or end loads")
+            })?;
+            follow(&first_load_options(opts, at.cells()), lin).map_err(fail)?
+        }
+        Err(e) => return Err(fail(e)),
+    };
     let end_sign = lin.det_sign(target).ok();
     let warning = match (start_sign, end_sign) {
         (Some(a), Some(b)) if a != b => Some(passed_singular_point()),
