@@ -674,9 +674,11 @@ fn apply_loads(
 /// Chains of at most this many cells have the fold of a failed end-loads path located
 /// ([`first_load_fold`]; each of its up to [`FOLD_SEARCH_POINTS`] points is a solve of the
 /// whole chain, and each point up to the fold one more factorization for the branch-point
-/// check: whole runs of `turgor chain` take 0.09 s for a 2-cell chain past its fold, 0.44 s
-/// for the 4 cells of the unit test whose path curls by 8.9 rad).
-const FOLD_SEARCH_CELLS: usize = 100;
+/// check). The points needed grow with the chain: whole runs of `turgor chain --bending
+/// 2.36e-6 --pressure 0.0599 --moment 0.04`, whose path folds at τ = 0.754, take 0.25 s for 2
+/// cells, 1.4 s for 4, 5.0 s for 8, 8.9 s for 10, 13.7 s for 12 and 61 s for 60 cells (which
+/// ran out of points before the fold). Longer chains keep the generic advice.
+const FOLD_SEARCH_CELLS: usize = 8;
 
 /// Points of the pseudo-arclength path that looks for the fold ([`first_load_fold`]).
 const FOLD_SEARCH_POINTS: usize = 400;
