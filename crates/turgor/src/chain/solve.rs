@@ -599,7 +599,7 @@ fn apply_loads(
         base: at.clone(),
         target: end_loads(target),
     };
-    let fail = |e: ContinuationError<Error>| {
+    let fail = |e: ContinuationError<Error>, path: &ContinuationOptions| {
         // A fold stops the continuation past τ = 0 with Newton failing (no state beyond it on
         // the branch), its step leaving the branch, or a singular Newton matrix; other
         // failures (an inadmissible state — a cell turned inside out —, the node budget) and a
@@ -619,7 +619,7 @@ fn apply_loads(
             // A fold that stops the continuation lies past the last τ it reached, near the
             // failed attempt.
             let range = (c.reached, (c.attempted + FOLD_SEARCH_BEYOND).min(1.0));
-            if let Some(found) = first_load_fold(&family, sol, range, opts) {
+            if let Some(found) = first_load_fold(&family, sol, range, opts, path) {
                 c.suggestion = fold_suggestion(target, &found);
                 c.fold = Some(found.fold);
             }
@@ -649,7 +649,8 @@ fn apply_loads(
             |_, _, _, _| Ok::<(), Error>(()),
         )
     };
-    let (sol, mut lin) = match follow(&load_options(opts, at.cells()), lin) {
+    let linear = load_options(opts, at.cells());
+    let (sol, mut lin) = match follow(&linear, lin) {
         Ok(done) => done,
         // Not even the smallest linear step from the unloaded chain converged: a floppy
         // chain's response to its first loads is large and soon saturates (a long chain
@@ -659,9 +660,10 @@ fn apply_loads(
             let lin = MultiLinearization::new(at, sol).map_err(|cause| {
                 single_failure(END_LOADS, cause, "other pressures or end loads")
             })?;
-            follow(&first_load_options(opts, at.cells()), lin).map_err(fail)?
+            let log = first_load_options(opts, at.cells());
+            follow(&log, lin).map_err(|e| fail(e, &log))?
         }
-        Err(e) => return Err(fail(e)),
+        Err(e) => return Err(fail(e, &linear)),
     };
     let end_sign = lin.det_sign(target).ok();
     let warning = match (start_sign, end_sign) {
@@ -679,6 +681,16 @@ fn apply_loads(
 /// cells, 1.4 s for 4, 5.0 s for 8, 8.9 s for 10, 13.7 s for 12 and 61 s for 60 cells (which
 /// ran out of points before the fold). Longer chains keep the generic advice.
 const FOLD_SEARCH_CELLS: usize = 8;
+
+/// Chains of more than [`FOLD_SEARCH_CELLS`] and at most this many cells have the fold looked
+/// for from the last state the failed continuation reached, continued there again, instead of
+/// from the unloaded chain: the fold is then a few points away, and a branch point before it
+/// is only known to lie between the unloaded chain and that state, where the determinant's
+/// sign differs ([`first_load_fold`]). The example above: 0.74 s for 9 cells, 4.5 s for 12
+/// (instead of 13.7 s; its search passes a branch point just before the fold), 2.2 s for 20;
+/// 60 cells would take 23.6 s (61 s from the unloaded chain, without reaching the fold), 100
+/// cells 67 s, so longer chains keep the generic advice.
+const FOLD_SEARCH_CELLS_FROM_REACHED: usize = 20;
 
 /// Points of the pseudo-arclength path that looks for the fold ([`first_load_fold`]).
 const FOLD_SEARCH_POINTS: usize = 400;
@@ -713,23 +725,43 @@ struct LoadFold {
 /// between μ̂ = 7.61e-3 and 7.71e-3 and folds at 1.1868e-2). `None` if the path's first fold
 /// is not in that range (the continuation jumped one below `reached`), it is not found
 /// within [`FOLD_SEARCH_POINTS`] points, the pseudo-arclength continuation fails, or the
-/// chain has more than [`FOLD_SEARCH_CELLS`] cells.
+/// chain has more than [`FOLD_SEARCH_CELLS_FROM_REACHED`] cells. Chains of more than
+/// [`FOLD_SEARCH_CELLS`] cells start the search from the state at `reached`, found again by
+/// the continuation `path` that failed; a branch point before it is then given as lying
+/// between `τ = 0` and `reached` when the determinant's signs there differ.
 fn first_load_fold(
     family: &LoadFamily,
     sol: &MultiSolution,
     (reached, upto): (f64, f64),
     opts: &SolveOptions,
+    path: &ContinuationOptions,
 ) -> Option<LoadFold> {
     let cells = family.base.cells();
-    if cells > FOLD_SEARCH_CELLS {
+    if cells > FOLD_SEARCH_CELLS_FROM_REACHED {
         return None;
     }
+    let from_unloaded = cells <= FOLD_SEARCH_CELLS;
+    let (start, lambda0) = if from_unloaded {
+        (sol.clone(), 0.0)
+    } else {
+        let (last, _) = multi_continuation(
+            family,
+            sol.clone(),
+            None,
+            0.0,
+            &[reached],
+            path,
+            |_, _, _, _| Ok::<(), Error>(()),
+        )
+        .ok()?;
+        (last, reached)
+    };
     let aopts = trace_arclength_options(
         (-1.0, upto),
         (FOLD_SEARCH_POINTS, Some(1)),
         solver_options(opts, cells),
     );
-    let branch = multi_arclength(family, sol.clone(), 0.0, 1.0, &aopts, |_| {
+    let branch = multi_arclength(family, start, lambda0, 1.0, &aopts, |_| {
         ControlFlow::Continue(())
     })
     .ok()?;
@@ -738,8 +770,18 @@ fn first_load_fold(
         .first()
         .filter(|f| f.lambda >= reached * (1.0 - FOLD_BELOW_REACHED) && f.lambda < upto)?;
     let sign = |pt: &MultiBranchPoint| det_sign(&family.problem(pt.lambda), &pt.solution);
-    let branch_point = first_branch_point(&branch, fold.point_index, sign)
-        .map(|(a, b)| (branch.points[a].lambda, branch.points[b].lambda));
+    let branch_point = if from_unloaded {
+        first_branch_point(&branch, fold.point_index, sign)
+            .map(|(a, b)| (branch.points[a].lambda, branch.points[b].lambda))
+    } else {
+        let unloaded = det_sign(&family.problem(0.0), sol);
+        let last = branch.points.first().and_then(sign);
+        match (unloaded, last) {
+            (Some(a), Some(b)) if a != b => Some((0.0, reached)),
+            _ => first_branch_point(&branch, fold.point_index, sign)
+                .map(|(a, b)| (branch.points[a].lambda, branch.points[b].lambda)),
+        }
+    };
     Some(LoadFold {
         fold: fold.lambda,
         branch_point,
@@ -777,13 +819,20 @@ fn fold_suggestion(target: &ChainModel, found: &LoadFold) -> String {
         format!(": {}", at.join(", "))
     };
     let before = found.branch_point.map_or(String::new(), |(a, b)| {
+        // Digits enough to tell the two ends apart (4 at least, 10 at most).
+        let digits = (b.abs().max(a.abs()) / (b - a).abs()).log10().ceil() + 1.0;
+        let p = if digits.is_finite() {
+            digits.clamp(4.0, 10.0) as usize
+        } else {
+            10
+        };
         let couple = if l.couple != 0.0 {
-            format!(" (μ̂ = {:.4e} – {:.4e})", couple_hat(a), couple_hat(b))
+            format!(" (μ̂ = {:.p$e} – {:.p$e})", couple_hat(a), couple_hat(b))
         } else {
             String::new()
         };
         format!(
-            "; before it the path passed a branch point, between τ = {a:.4e} and {b:.4e}{couple} \
+            "; before it the path passed a branch point, between τ = {a:.p$e} and {b:.p$e}{couple} \
              (the Newton matrix's determinant changed sign with no fold): past it the path is \
              on another branch or its equilibria are unstable, and the branch of the unloaded \
              chain may fold sooner"
@@ -1387,6 +1436,36 @@ mod tests {
                 .contains("passed a branch point, between τ = 1.52"),
             "{}",
             c.suggestion
+        );
+    }
+
+    /// A chain longer than [`FOLD_SEARCH_CELLS`] has its fold looked for from the last state
+    /// its continuation reached. A uniform double-walled chain under an end couple is its
+    /// cells' copies, each under that couple, so it folds where one cell does: 9 cells of
+    /// ℬ = 2.36e-6 at 𝒫 = 0.0599 under μ̂ = 0.04 fold at the τ of the one-cell chain, whose
+    /// fold is searched for from its unloaded state (the two agree to 6.9e-10 relative, asserted
+    /// to 1e-6: the two searches' meshes and paths differ).
+    #[test]
+    fn a_long_chain_finds_its_fold_from_where_it_stopped() {
+        let cell = Cell::symmetric(0.5, 2.36e-6, std::f64::consts::FRAC_PI_4).unwrap();
+        let fold = |n: usize| {
+            let chain = Chain::uniform(&cell, n, SharedWalls::Double, Natural::Flaccid).unwrap();
+            let load = ChainLoad {
+                couple: 0.04 * cell.moment_scale(),
+                ..ChainLoad::uniform(n, cell.pressure_from_hat(0.0599))
+            };
+            let Err(Error::Convergence(c)) = solve_chain(&chain, &load, &SolveOptions::default())
+            else {
+                panic!("the couple lies past the fold");
+            };
+            assert!(c.reached <= c.fold.unwrap(), "{c:?}");
+            c.fold.expect("the fold is located")
+        };
+        let n = FOLD_SEARCH_CELLS + 1;
+        let (one, long) = (fold(1), fold(n));
+        assert!(
+            (long - one).abs() < 1e-6 * one,
+            "{n} cells: τ = {long}, one cell: {one}"
         );
     }
 
