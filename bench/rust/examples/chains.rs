@@ -10,7 +10,8 @@
 //!   Δp = 8 kPa and the symmetric cell (𝒜 = 1/2, ℬ = 10⁻⁴, Θ = π/4, double shared walls) at
 //!   𝒫 = 0.1, N = 2, 4, 6, each a whole solve from the flaccid chain.
 //!
-//! `cargo run --release --example chains -- scaling|peer [error_tol]` prints one JSON object.
+//! `cargo run --release --example chains -- scaling|peer [error_tol [tol]]` prints one JSON
+//! object.
 use std::time::Instant;
 use turgor::chain::{
     solve_chain, solve_chain_from, Chain, ChainEquilibrium, ChainLoad, ChainStart, SharedWalls,
@@ -52,8 +53,15 @@ fn main() {
         .nth(2)
         .and_then(|s| s.parse().ok())
         .unwrap_or(1e-8);
+    // The mesh tolerance (the default unless given): the peer runs are compared with turgor's
+    // over both knobs.
+    let tol: f64 = std::env::args()
+        .nth(3)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(SolveOptions::default().tol);
     let opts = SolveOptions {
         error_tol,
+        tol,
         ..SolveOptions::default()
     };
     let cell = Cell::symmetric(0.5, 1e-4, std::f64::consts::FRAC_PI_4).unwrap();
@@ -98,7 +106,7 @@ fn main() {
                 cases.push(serde_json::json!({"case": name, "cells": n, "seconds": t, "state": summary(&e)}));
             }
         }
-        serde_json::json!({"error_tol": error_tol, "cases": cases})
+        serde_json::json!({"error_tol": error_tol, "tol": tol, "cases": cases})
     };
     println!("{out}");
 }
