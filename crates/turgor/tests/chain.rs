@@ -30,6 +30,15 @@ fn load(cell: &Cell, n: usize, p_hat: f64, mu_hat: f64) -> ChainLoad {
     }
 }
 
+/// Gravity on the cells' contents only, of dimensionless `g_hat` (`𝒢 = ρ_c g L̄²/Ȳ`).
+fn gravity(cell: &Cell, g_hat: f64) -> Gravity {
+    Gravity {
+        acceleration: 1.0,
+        content_density: g_hat * cell.mean_stretching_modulus() / cell.mean_length().powi(2),
+        wall_density: 0.0,
+    }
+}
+
 fn cell_at(cell: &Cell, p_hat: f64, mu_hat: f64, natural: Natural) -> Equilibrium {
     solve(
         cell,
@@ -203,14 +212,8 @@ fn the_clamped_wall_stretches_by_its_top_end_tension_under_gravity() {
     let cell = Cell::symmetric(0.5, 1e-4, 0.785).unwrap();
     let n = 3;
     let chain = Chain::uniform(&cell, n, SharedWalls::Single, Natural::Flaccid).unwrap();
-    let gravity = Gravity {
-        acceleration: 1.0,
-        // 𝒢 = ρ_c g L̄²/Ȳ = 5e-4
-        content_density: 5e-4 * cell.mean_stretching_modulus() / cell.mean_length().powi(2),
-        wall_density: 0.0,
-    };
     let l = ChainLoad {
-        gravity,
+        gravity: gravity(&cell, 5e-4),
         ..load(&cell, n, 0.1, 0.0)
     };
     let opts = SolveOptions {
@@ -245,14 +248,8 @@ fn a_floppy_chain_hangs_from_its_clamp() {
     let cell = Cell::symmetric(0.5, 1e-7, FRAC_PI_4).unwrap();
     let n = 4;
     let chain = Chain::uniform(&cell, n, SharedWalls::Double, Natural::Flaccid).unwrap();
-    let gravity = Gravity {
-        acceleration: 1.0,
-        // 𝒢 = ρ_c g L̄²/Ȳ = 0.3
-        content_density: 0.3 * cell.mean_stretching_modulus() / cell.mean_length().powi(2),
-        wall_density: 0.0,
-    };
     let l = ChainLoad {
-        gravity,
+        gravity: gravity(&cell, 0.3),
         ..load(&cell, n, 1e-6, 0.0)
     };
     let opts = SolveOptions {
@@ -502,12 +499,7 @@ fn at_loose_tolerances_the_distance_between_the_orders_bounds_the_sixth_orders_e
 fn a_uniform_chain_from_its_periodic_cell_is_the_chain_from_flaccid() {
     let device = turgor::paper::actuator_cell(0.8e6);
     let (_, asym) = asymmetric()[0];
-    let gravity = Gravity {
-        acceleration: 1.0,
-        // 𝒢 = ρ_c g L̄²/Ȳ = 3e-4
-        content_density: 3e-4 * asym.mean_stretching_modulus() / asym.mean_length().powi(2),
-        wall_density: 0.0,
-    };
+    let gravity = gravity(&asym, 3e-4);
     let cases = [
         (
             device,

@@ -213,10 +213,7 @@ fn load_options(opts: &SolveOptions, cells: usize) -> ContinuationOptions {
 fn first_load_options(opts: &SolveOptions, cells: usize) -> ContinuationOptions {
     ContinuationOptions {
         scale: StepScale::Log { floor: 1e-7 },
-        initial_step: 0.5,
-        max_step: 1.5,
-        min_step: 1e-4,
-        ..load_options(opts, cells)
+        ..pressure_options(opts, cells)
     }
 }
 
