@@ -39,6 +39,29 @@ fn gravity(cell: &Cell, g_hat: f64) -> Gravity {
     }
 }
 
+/// A uniform chain of `cell` at `𝒫 = p_hat` under gravity `g_hat` on its contents, solved
+/// to an error estimate below 1e-10 (asserted).
+fn under_gravity(
+    cell: &Cell,
+    n: usize,
+    walls: SharedWalls,
+    p_hat: f64,
+    g_hat: f64,
+) -> ChainEquilibrium {
+    let chain = Chain::uniform(cell, n, walls, Natural::Flaccid).unwrap();
+    let l = ChainLoad {
+        gravity: gravity(cell, g_hat),
+        ..load(cell, n, p_hat, 0.0)
+    };
+    let opts = SolveOptions {
+        error_tol: 1e-10,
+        ..consistent(Natural::Flaccid)
+    };
+    let c = solve_chain(&chain, &l, &opts).unwrap();
+    assert!(c.error_estimate < 1e-10, "{}", c.error_estimate);
+    c
+}
+
 fn cell_at(cell: &Cell, p_hat: f64, mu_hat: f64, natural: Natural) -> Equilibrium {
     solve(
         cell,
@@ -211,17 +234,7 @@ fn the_reaction_balances_the_loads() {
 fn the_clamped_wall_stretches_by_its_top_end_tension_under_gravity() {
     let cell = Cell::symmetric(0.5, 1e-4, 0.785).unwrap();
     let n = 3;
-    let chain = Chain::uniform(&cell, n, SharedWalls::Single, Natural::Flaccid).unwrap();
-    let l = ChainLoad {
-        gravity: gravity(&cell, 5e-4),
-        ..load(&cell, n, 0.1, 0.0)
-    };
-    let opts = SolveOptions {
-        error_tol: 1e-10,
-        ..consistent(Natural::Flaccid)
-    };
-    let c = solve_chain(&chain, &l, &opts).unwrap();
-    assert!(c.error_estimate < 1e-10, "{}", c.error_estimate);
+    let c = under_gravity(&cell, n, SharedWalls::Single, 0.1, 5e-4);
     for (what, got, peer) in [
         ("wall 0 t̂", c.walls[0].t_hat, 1.0442951750263816),
         ("wall 3 t̂", c.walls[3].t_hat, 1.0449276733304649),
@@ -247,17 +260,7 @@ fn the_clamped_wall_stretches_by_its_top_end_tension_under_gravity() {
 fn a_floppy_chain_hangs_from_its_clamp() {
     let cell = Cell::symmetric(0.5, 1e-7, FRAC_PI_4).unwrap();
     let n = 4;
-    let chain = Chain::uniform(&cell, n, SharedWalls::Double, Natural::Flaccid).unwrap();
-    let l = ChainLoad {
-        gravity: gravity(&cell, 0.3),
-        ..load(&cell, n, 1e-6, 0.0)
-    };
-    let opts = SolveOptions {
-        error_tol: 1e-10,
-        ..consistent(Natural::Flaccid)
-    };
-    let c = solve_chain(&chain, &l, &opts).unwrap();
-    assert!(c.error_estimate < 1e-10, "{}", c.error_estimate);
+    let c = under_gravity(&cell, n, SharedWalls::Double, 1e-6, 0.3);
     for (what, got, peer) in [
         ("tip ẑ", c.tip_z_hat, -2.6548312089622423),
         ("rotation", c.rotation, -0.7040739301788356),
