@@ -39,6 +39,14 @@ pub enum BvpError {
          corrector jumped to another one)"
     )]
     PathDefect { defect: f64 },
+    /// The sign of the Newton matrix's determinant differs between two states of a
+    /// continuation path: between them it passed a fold, or a branch point, which a
+    /// natural-parameter step may jump unseen.
+    #[error(
+        "the Newton matrix's determinant changed sign between λ = {from:.6e} and {to:.6e} (the \
+         path passed a fold or a branch point)"
+    )]
+    SignChange { from: f64, to: f64 },
     /// The problem or the initial guess is malformed.
     #[error("invalid input: {0}")]
     Invalid(String),

@@ -251,11 +251,11 @@ fn the_clamped_wall_stretches_by_its_top_end_tension_under_gravity() {
 /// A floppy chain hangs from its clamp: 4 thin-walled (ℬ = 1e-7) cells at 𝒫 = 1e-6 under
 /// 𝒢 = 0.3 sag far under the smallest loads. The end loads' linear steps fail from the
 /// unloaded chain even at τ = 1e-5, and the loads are then applied in steps of ln τ from
-/// τ = 1e-7. The chain ends 2.65 L̄ below its clamp, its last cell folded (w = 0.10,
+/// τ = 1e-7 up to τ = 1e-3, linear ones from there. The chain ends 2.65 L̄ below its clamp, its last cell folded (w = 0.10,
 /// κ̂ = −5.18). Reference: the independent scipy peer (`bench/peer/chain_peer.py --cells 4
-/// --bending 1e-7 --pressure 1e-6 --gravity 0.3 --tol 1e-8`); the two agree on every output
-/// to 3.1e-11, and on the last cell's curvature to 1.5e-10 relative (7.7e-10: the peer's own
-/// error at tol 1e-8, turgor at error_tol 1e-12 moving it by 2.9e-13).
+/// --bending 1e-7 --pressure 1e-6 --gravity 0.3 --tol 1e-8`); the two agree to 3.1e-11 on
+/// every output but the last cell's curvature, which differs by 7.7e-10 (1.5e-10 relative:
+/// the peer's own error at tol 1e-8; turgor at error_tol 1e-12 moves it by 2.9e-13).
 #[test]
 fn a_floppy_chain_hangs_from_its_clamp() {
     let cell = Cell::symmetric(0.5, 1e-7, FRAC_PI_4).unwrap();

@@ -204,12 +204,13 @@ fn load_options(opts: &SolveOptions, cells: usize) -> ContinuationOptions {
     }
 }
 
-/// The options of the end loads' continuation when its linear steps ([`load_options`]) fail
-/// from the unloaded chain: steps in `ln τ`, the first to `τ = 1e-7` (100× below the linear
-/// steps' smallest, lowered 100-fold while it fails), then growing as in pressure
-/// ([`pressure_options`]). 60 cells at 𝒫 = 1e-3 under 𝒢 = 0.3, whose linear steps fail even
-/// at τ = 1e-5, so reach τ = 0.146 before a cell turns inside out, as the pseudo-arclength
-/// path does.
+/// The options of the end loads' continuation where its linear steps ([`load_options`]) fail
+/// near the unloaded chain ([`load_path`]): steps in `ln τ`, the first to `τ = 1e-7` (100×
+/// below the linear steps' smallest, lowered 100-fold while it fails, down to 1e-30), then
+/// growing as in pressure ([`pressure_options`]), up to [`LOG_PHASE_END`]. 60 cells of the
+/// default cell (ℬ = 1e-4) at 𝒫 = 1e-3 under 𝒢 = 0.3, whose linear steps fail even at
+/// τ = 1e-5, so reach τ = 0.146 before a cell turns inside out, as the pseudo-arclength path
+/// does.
 fn first_load_options(opts: &SolveOptions, cells: usize) -> ContinuationOptions {
     ContinuationOptions {
         scale: StepScale::Log { floor: 1e-7 },
@@ -217,15 +218,124 @@ fn first_load_options(opts: &SolveOptions, cells: usize) -> ContinuationOptions 
     }
 }
 
-/// Whether a continuation failed at its first step, by Newton failing or leaving the branch
-/// (not by an inadmissible state or the node budget, which smaller steps do not mend).
-fn first_step_failed(f: &ContinuationFailure) -> bool {
-    f.reached == 0.0
-        && matches!(
-            f.cause,
-            BvpError::NewtonFailed { .. } | BvpError::PathDefect { .. }
-        )
+/// Linear steps of the end loads that fail before this `τ` (Newton failing or a step leaving
+/// the branch) are taken again from the unloaded chain in steps of `ln τ` up to
+/// [`LOG_PHASE_END`] ([`load_path`]): the linear path barely moved.
+const LOG_RETRY_BELOW: f64 = 1e-4;
+
+/// The end of the steps in `ln τ` of [`load_path`]: past it the loads go on in linear steps
+/// (from a first step of this size), which approach a fold in small steps where long steps in
+/// `ln τ` can jump it (12 double-walled cells with ℬ = 1e-7 at 𝒫 = 1e-4 under 𝒢 = 0.3, whose
+/// path folds at 𝒢 = 9.88e-3: ln τ steps all the way jumped from 𝒢 = 2.6e-3 to 1.2e-2 and
+/// returned the snapped-through chain; with the linear steps from here the fold stops the
+/// continuation, and is located).
+const LOG_PHASE_END: f64 = 1e-3;
+
+/// The end loads' path of `family` from its unloaded state `sol` (its linearization `lin`)
+/// to `τ = to`: linear steps ([`load_options`]), or, where those fail below
+/// [`LOG_RETRY_BELOW`], steps of `ln τ` to [`LOG_PHASE_END`] ([`first_load_options`]) and
+/// linear ones from there.
+fn load_path(
+    family: &LoadFamily,
+    sol: &MultiSolution,
+    lin: Option<MultiLinearization>,
+    to: f64,
+    opts: &SolveOptions,
+) -> Result<(MultiSolution, MultiLinearization), ContinuationError<Error>> {
+    let cells = family.base.cells();
+    let linear = load_options(opts, cells);
+    let run = |start: MultiSolution,
+               lin: Option<MultiLinearization>,
+               from: f64,
+               to: f64,
+               options: &ContinuationOptions| {
+        multi_continuation(family, start, lin, from, &[to], options, |_, _, _, _| {
+            Ok::<(), Error>(())
+        })
+    };
+    match run(sol.clone(), lin, 0.0, to, &linear) {
+        Err(ContinuationError::Failed(f))
+            if f.reached < LOG_RETRY_BELOW
+                && matches!(
+                    f.cause,
+                    BvpError::NewtonFailed { .. } | BvpError::PathDefect { .. }
+                ) =>
+        {
+            let switch = LOG_PHASE_END.min(to);
+            let (s, mut l) = run(
+                sol.clone(),
+                None,
+                0.0,
+                switch,
+                &first_load_options(opts, cells),
+            )?;
+            if switch >= to {
+                return Ok((s, l));
+            }
+            let rest = ContinuationOptions {
+                initial_step: switch,
+                ..linear
+            };
+            // A floppy chain's path may fold (a cell snapping through under gravity) and the
+            // linear steps jump the fold: they stop at each of [`SIGN_CHECKS_PER_DECADE`]
+            // targets per decade of τ, where the determinant's sign is compared with the last.
+            let n = (SIGN_CHECKS_PER_DECADE * (to / switch).log10())
+                .ceil()
+                .max(1.0);
+            let targets: Vec<f64> = (1..=n as usize)
+                .map(|k| (switch * (to / switch).powf(k as f64 / n)).min(to))
+                .collect();
+            let mut last = (
+                switch,
+                s.globals.clone(),
+                s.max_residual,
+                l.det_sign(&family.problem(switch)).ok(),
+            );
+            let checked = multi_continuation(
+                family,
+                s,
+                Some(l),
+                switch,
+                &targets,
+                &rest,
+                |_, tau, state, lin| {
+                    let sign = lin.det_sign(&family.problem(tau)).ok();
+                    if let (Some(a), Some(b)) = (last.3, sign) {
+                        if a != b {
+                            return Err(ContinuationFailure {
+                                reached: last.0,
+                                target: to,
+                                attempted: tau,
+                                step: tau - last.0,
+                                cause: BvpError::SignChange {
+                                    from: last.0,
+                                    to: tau,
+                                },
+                                residual: last.2,
+                                params: last.1.clone(),
+                            });
+                        }
+                    }
+                    last = (tau, state.globals.clone(), state.max_residual, sign);
+                    Ok(())
+                },
+            );
+            // Its targets are the checks': the failure is reported against `to`.
+            checked.map_err(|e| match e {
+                ContinuationError::Failed(f) | ContinuationError::Callback(f) => {
+                    ContinuationError::Failed(ContinuationFailure { target: to, ..f })
+                }
+            })
+        }
+        other => other,
+    }
 }
+
+/// Determinant-sign checks per decade of `τ` on the linear part of [`load_path`]'s
+/// log-started path: 12 double-walled cells with ℬ = 1e-7 at 𝒫 = 1e-5 fold at 𝒢 = 3.37e-3;
+/// under 𝒢 = 0.1 the linear steps from τ = 1e-3 jumped that fold with no sign of it at their
+/// end.
+const SIGN_CHECKS_PER_DECADE: f64 = 16.0;
 
 fn convergence<E>(
     e: ContinuationError<E>,
@@ -596,7 +706,7 @@ fn apply_loads(
         base: at.clone(),
         target: end_loads(target),
     };
-    let fail = |e: ContinuationError<Error>, path: &ContinuationOptions| {
+    let fail = |e: ContinuationError<Error>, start_sign: Option<f64>| {
         // A fold stops the continuation past τ = 0 with Newton failing (no state beyond it on
         // the branch), its step leaving the branch, or a singular Newton matrix; other
         // failures (an inadmissible state — a cell turned inside out —, the node budget) and a
@@ -604,7 +714,12 @@ fn apply_loads(
         let at_fold = locate_fold
             && matches!(&e, ContinuationError::Failed(f)
                 if f.reached > 0.0 && matches!(f.cause, BvpError::NewtonFailed { .. }
-                    | BvpError::PathDefect { .. } | BvpError::Singular { .. }));
+                    | BvpError::PathDefect { .. } | BvpError::Singular { .. }
+                    | BvpError::SignChange { .. }));
+        let params = match &e {
+            ContinuationError::Failed(f) => f.params.clone(),
+            ContinuationError::Callback(_) => Vec::new(),
+        };
         let mut e = convergence(
             e,
             END_LOADS,
@@ -616,7 +731,7 @@ fn apply_loads(
             // A fold that stops the continuation lies past the last τ it reached, near the
             // failed attempt.
             let range = (c.reached, (c.attempted + FOLD_SEARCH_BEYOND).min(1.0));
-            if let Some(found) = first_load_fold(&family, sol, range, opts, path) {
+            if let Some(found) = first_load_fold(&family, sol, range, &params, start_sign, opts) {
                 c.suggestion = fold_suggestion(target, &found);
                 c.fold = Some(found.fold);
             }
@@ -635,33 +750,8 @@ fn apply_loads(
         })?,
     };
     let start_sign = lin.det_sign(at).ok();
-    let follow = |options: &ContinuationOptions, lin: MultiLinearization| {
-        multi_continuation(
-            &family,
-            sol.clone(),
-            Some(lin),
-            0.0,
-            &[1.0],
-            options,
-            |_, _, _, _| Ok::<(), Error>(()),
-        )
-    };
-    let linear = load_options(opts, at.cells());
-    let (sol, mut lin) = match follow(&linear, lin) {
-        Ok(done) => done,
-        // Not even the smallest linear step from the unloaded chain converged: a floppy
-        // chain's response to its first loads is large and soon saturates (a long chain
-        // hanging under gravity), so the loads are applied again in steps of ln τ from far
-        // smaller ones ([`first_load_options`]).
-        Err(ContinuationError::Failed(f)) if first_step_failed(&f) => {
-            let lin = MultiLinearization::new(at, sol).map_err(|cause| {
-                single_failure(END_LOADS, cause, "other pressures or end loads")
-            })?;
-            let log = first_load_options(opts, at.cells());
-            follow(&log, lin).map_err(|e| fail(e, &log))?
-        }
-        Err(e) => return Err(fail(e, &linear)),
-    };
+    let (sol, mut lin) =
+        load_path(&family, sol, Some(lin), 1.0, opts).map_err(|e| fail(e, start_sign))?;
     let end_sign = lin.det_sign(target).ok();
     let warning = match (start_sign, end_sign) {
         (Some(a), Some(b)) if a != b => Some(passed_singular_point()),
@@ -676,7 +766,8 @@ fn apply_loads(
 /// check). The points needed grow with the chain: whole runs of `turgor chain --bending
 /// 2.36e-6 --pressure 0.0599 --moment 0.04`, whose path folds at τ = 0.754, take 0.25 s for 2
 /// cells, 1.4 s for 4, 5.0 s for 8, 8.9 s for 10, 13.7 s for 12 and 61 s for 60 cells (which
-/// ran out of points before the fold). Longer chains keep the generic advice.
+/// ran out of points before the fold). Longer chains search from where the continuation
+/// stopped ([`FOLD_SEARCH_CELLS_FROM_REACHED`]).
 const FOLD_SEARCH_CELLS: usize = 8;
 
 /// Chains of more than [`FOLD_SEARCH_CELLS`] and at most this many cells have the fold looked
@@ -688,6 +779,12 @@ const FOLD_SEARCH_CELLS: usize = 8;
 /// 60 cells would take 23.6 s (61 s from the unloaded chain, without reaching the fold), 100
 /// cells 67 s, so longer chains keep the generic advice.
 const FOLD_SEARCH_CELLS_FROM_REACHED: usize = 20;
+
+/// How close (relative, in every global unknown) the state at `reached` found again for the
+/// fold search must be to the failed continuation's: the path's own tolerance (`PATH_TOL`)
+/// bounds how far two converged states of the same branch on different steps' meshes lie
+/// apart.
+const REACHED_AGAIN: f64 = 1e-3;
 
 /// Points of the pseudo-arclength path that looks for the fold ([`first_load_fold`]).
 const FOLD_SEARCH_POINTS: usize = 400;
@@ -708,6 +805,10 @@ struct LoadFold {
     /// the fold (the Newton matrix's determinant changed sign with no fold between them), if
     /// it did.
     branch_point: Option<(f64, f64)>,
+    /// Where the search started (0: the unloaded chain): branch points before it are only
+    /// seen if the determinant's signs at 0 and there differ (an even number of sign changes
+    /// is not).
+    searched_from: f64,
 }
 
 /// The first fold in `τ` of the end loads' path `family` from its unloaded state `sol`
@@ -720,7 +821,8 @@ struct LoadFold {
 /// path through one may go on to a fold of another branch (4 double-walled cells at
 /// 𝒫 = 1e-3: the couple's trace folds at μ̂ = 7.7175e-3, the `τ` path passes a branch point
 /// between μ̂ = 7.61e-3 and 7.71e-3 and folds at 1.1868e-2). `None` if the path's first fold
-/// is not in that range (the continuation jumped one below `reached`), it is not found
+/// is not in that range (the continuation jumped one below `reached`; only a search from the
+/// unloaded chain can see that), it is not found
 /// within [`FOLD_SEARCH_POINTS`] points, the pseudo-arclength continuation fails, or the
 /// chain has more than [`FOLD_SEARCH_CELLS_FROM_REACHED`] cells. Chains of more than
 /// [`FOLD_SEARCH_CELLS`] cells start the search from the state at `reached`, found again by
@@ -730,8 +832,9 @@ fn first_load_fold(
     family: &LoadFamily,
     sol: &MultiSolution,
     (reached, upto): (f64, f64),
+    reached_globals: &[f64],
+    start_sign: Option<f64>,
     opts: &SolveOptions,
-    path: &ContinuationOptions,
 ) -> Option<LoadFold> {
     let cells = family.base.cells();
     if cells > FOLD_SEARCH_CELLS_FROM_REACHED {
@@ -741,16 +844,18 @@ fn first_load_fold(
     let (start, lambda0) = if from_unloaded {
         (sol.clone(), 0.0)
     } else {
-        let (last, _) = multi_continuation(
-            family,
-            sol.clone(),
-            None,
-            0.0,
-            &[reached],
-            path,
-            |_, _, _, _| Ok::<(), Error>(()),
-        )
-        .ok()?;
+        let (last, _) = load_path(family, sol, None, reached, opts).ok()?;
+        // The same state as the failed continuation's (its steps to `reached` need not be
+        // the same ones): else another branch, and no fold is reported.
+        let same = last.globals.len() == reached_globals.len()
+            && last
+                .globals
+                .iter()
+                .zip(reached_globals)
+                .all(|(a, b)| (a - b).abs() <= REACHED_AGAIN * (1.0 + b.abs()));
+        if !same {
+            return None;
+        }
         (last, reached)
     };
     let aopts = trace_arclength_options(
@@ -771,9 +876,8 @@ fn first_load_fold(
         first_branch_point(&branch, fold.point_index, sign)
             .map(|(a, b)| (branch.points[a].lambda, branch.points[b].lambda))
     } else {
-        let unloaded = det_sign(&family.problem(0.0), sol);
         let last = branch.points.first().and_then(sign);
-        match (unloaded, last) {
+        match (start_sign, last) {
             (Some(a), Some(b)) if a != b => Some((0.0, reached)),
             _ => first_branch_point(&branch, fold.point_index, sign)
                 .map(|(a, b)| (branch.points[a].lambda, branch.points[b].lambda)),
@@ -782,6 +886,7 @@ fn first_load_fold(
     Some(LoadFold {
         fold: fold.lambda,
         branch_point,
+        searched_from: lambda0,
     })
 }
 
@@ -835,6 +940,15 @@ fn fold_suggestion(target: &ChainModel, found: &LoadFold) -> String {
              chain may fold sooner"
         )
     });
+    let unchecked = if found.searched_from > 0.0 && found.branch_point.is_none() {
+        format!(
+            " (branch points before τ = {:.4e} were not looked for, only the determinant's \
+             signs there and at τ = 0 compared)",
+            found.searched_from
+        )
+    } else {
+        String::new()
+    };
     let trace = if l.couple != 0.0 {
         "; `turgor trace --cells N --vary moment` follows the couple's branch through its folds"
     } else {
@@ -843,7 +957,7 @@ fn fold_suggestion(target: &ChainModel, found: &LoadFold) -> String {
     format!(
         "smaller end loads or gravity: the branch folds (snap-through) at τ = {tau:.10e} of the \
          loads asked{loads} (located by pseudo-arclength continuation), the largest fraction \
-         of them the chain carries on this branch{before}{trace}"
+         of them the chain carries on this branch{unchecked}{before}{trace}"
     )
 }
 
@@ -1283,7 +1397,7 @@ impl ChainEquilibrium {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::chain::SharedWalls;
+    use crate::chain::{Gravity, SharedWalls};
     use crate::walls::Cell;
 
     fn start(chain: &Chain, p: f64) -> Option<(MultiSolution, MultiLinearization)> {
@@ -1463,6 +1577,86 @@ mod tests {
         assert!(
             (long - one).abs() < 1e-6 * one,
             "{n} cells: τ = {long}, one cell: {one}"
+        );
+    }
+
+    /// A floppy chain's log-started path does not jump its fold: 12 double-walled cells with
+    /// ℬ = 1e-7 at 𝒫 = 1e-4 fold under gravity at 𝒢 = 9.877e-3. Under 𝒢 = 0.0099 the linear
+    /// steps alone reach that fold; under 𝒢 = 0.3 they fail at once, and the path started in
+    /// steps of ln τ jumped it with long steps (returning the snapped-through chain, no
+    /// warning) until the steps turned linear past τ = 1e-3 with the determinant's sign
+    /// checked. Both now stop at the same fold in 𝒢 (1.3e-7 relative apart, asserted to 1e-5:
+    /// two paths on their own meshes).
+    #[test]
+    fn a_floppy_chain_stops_at_its_fold_under_gravity() {
+        let cell = Cell::symmetric(0.5, 1e-7, std::f64::consts::FRAC_PI_4).unwrap();
+        let n = 12;
+        let chain = Chain::uniform(&cell, n, SharedWalls::Double, Natural::Flaccid).unwrap();
+        let fold = |g_hat: f64| {
+            let load = ChainLoad {
+                gravity: Gravity {
+                    acceleration: 1.0,
+                    content_density: g_hat * cell.mean_stretching_modulus()
+                        / cell.mean_length().powi(2),
+                    wall_density: 0.0,
+                },
+                ..ChainLoad::uniform(n, cell.pressure_from_hat(1e-4))
+            };
+            let Err(Error::Convergence(c)) = solve_chain(&chain, &load, &SolveOptions::default())
+            else {
+                panic!("𝒢 = {g_hat} lies past the fold");
+            };
+            g_hat * c.fold.expect("the fold is located")
+        };
+        let (near, far) = (fold(0.0099), fold(0.3));
+        assert!((9.87e-3..9.885e-3).contains(&near), "{near}");
+        assert!(
+            (far - near).abs() < 1e-5 * near,
+            "𝒢 at the fold: {far} against {near}"
+        );
+    }
+
+    /// The fold message gives a branch point's ends with digits enough to tell them apart,
+    /// and says where branch points were not looked for.
+    #[test]
+    fn the_fold_message_tells_the_branch_points_ends_apart() {
+        let cell = Cell::symmetric(0.5, 1e-4, std::f64::consts::FRAC_PI_4).unwrap();
+        let chain = Chain::uniform(&cell, 2, SharedWalls::Double, Natural::Flaccid).unwrap();
+        let load = ChainLoad {
+            couple: 0.04 * cell.moment_scale(),
+            ..ChainLoad::uniform(2, cell.pressure_from_hat(0.05))
+        };
+        let target = chain_model(&chain, &load).unwrap();
+        let say = |branch_point, searched_from| {
+            fold_suggestion(
+                &target,
+                &LoadFold {
+                    fold: 0.754,
+                    branch_point,
+                    searched_from,
+                },
+            )
+        };
+        let close = say(Some((0.75393967, 0.75394099)), 0.0);
+        assert!(
+            close.contains("between τ = 7.5393967e-1 and 7.5394099e-1"),
+            "{close}"
+        );
+        assert!(!close.contains("not looked for"), "{close}");
+        let wide = say(Some((0.0, 0.7539)), 0.7539);
+        assert!(
+            wide.contains("between τ = 0.0000e0 and 7.5390e-1"),
+            "{wide}"
+        );
+        let same = say(Some((0.75, 0.75)), 0.0);
+        assert!(
+            same.contains("between τ = 7.5000000000e-1 and 7.5000000000e-1"),
+            "{same}"
+        );
+        let unchecked = say(None, 0.7539);
+        assert!(
+            unchecked.contains("branch points before τ = 7.5390e-1 were not looked for"),
+            "{unchecked}"
         );
     }
 
