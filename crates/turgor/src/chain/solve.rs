@@ -241,7 +241,7 @@ fn load_path(
     lin: Option<MultiLinearization>,
     to: f64,
     opts: &SolveOptions,
-) -> Result<(MultiSolution, MultiLinearization), ContinuationError<Error>> {
+) -> Result<(MultiSolution, MultiLinearization, bool), ContinuationError<Error>> {
     let cells = family.base.cells();
     let linear = load_options(opts, cells);
     let run = |start: MultiSolution,
@@ -270,7 +270,7 @@ fn load_path(
                 &first_load_options(opts, cells),
             )?;
             if switch >= to {
-                return Ok((s, l));
+                return Ok((s, l, true));
             }
             let rest = ContinuationOptions {
                 initial_step: switch,
@@ -321,13 +321,13 @@ fn load_path(
                 },
             );
             // Its targets are the checks': the failure is reported against `to`.
-            checked.map_err(|e| match e {
+            checked.map(|(s, l)| (s, l, true)).map_err(|e| match e {
                 ContinuationError::Failed(f) | ContinuationError::Callback(f) => {
                     ContinuationError::Failed(ContinuationFailure { target: to, ..f })
                 }
             })
         }
-        other => other,
+        other => other.map(|(s, l)| (s, l, false)),
     }
 }
 
@@ -701,7 +701,7 @@ fn apply_loads(
     lin: Option<MultiLinearization>,
     opts: &SolveOptions,
     locate_fold: bool,
-) -> Result<(MultiSolution, MultiLinearization, Option<String>), Error> {
+) -> Result<(MultiSolution, MultiLinearization, Vec<String>), Error> {
     let family = LoadFamily {
         base: at.clone(),
         target: end_loads(target),
@@ -750,15 +750,28 @@ fn apply_loads(
         })?,
     };
     let start_sign = lin.det_sign(at).ok();
-    let (sol, mut lin) =
+    let (sol, mut lin, log_started) =
         load_path(&family, sol, Some(lin), 1.0, opts).map_err(|e| fail(e, start_sign))?;
     let end_sign = lin.det_sign(target).ok();
-    let warning = match (start_sign, end_sign) {
-        (Some(a), Some(b)) if a != b => Some(passed_singular_point()),
-        _ => None,
-    };
-    Ok((sol, lin, warning))
+    let mut warnings = Vec::new();
+    if let (Some(a), Some(b)) = (start_sign, end_sign) {
+        if a != b {
+            warnings.push(passed_singular_point());
+        }
+    }
+    if log_started {
+        warnings.push(LOG_STARTED.to_string());
+    }
+    Ok((sol, lin, warnings))
 }
+
+/// The warning of an equilibrium whose end loads were started in steps of `ln τ`
+/// ([`load_path`]).
+const LOG_STARTED: &str = "the chain is floppy under its first loads (their linear steps \
+     failed near the unloaded chain), so they were started from τ = 1e-7 in steps of ln τ; the \
+     determinant's sign was checked at 16 loads per decade of τ on the way, but a pair of folds \
+     between two checks (a snap-through and back) is not seen: this state may lie on another \
+     branch than the unloaded chain's (smaller loads show whether it is reached continuously)";
 
 /// Chains of at most this many cells have the fold of a failed end-loads path located
 /// ([`first_load_fold`]; each of its up to [`FOLD_SEARCH_POINTS`] points is a solve of the
@@ -844,7 +857,7 @@ fn first_load_fold(
     let (start, lambda0) = if from_unloaded {
         (sol.clone(), 0.0)
     } else {
-        let (last, _) = load_path(family, sol, None, reached, opts).ok()?;
+        let (last, _, _) = load_path(family, sol, None, reached, opts).ok()?;
         // The same state as the failed continuation's (its steps to `reached` need not be
         // the same ones): else another branch, and no fold is reported.
         let same = last.globals.len() == reached_globals.len()
