@@ -16,7 +16,7 @@ use crate::error::{ConvergenceError, Error, InputError};
 use crate::folds::trace_arclength_options;
 use crate::solve::{inflation_suggestion, Order, SolveOptions, INFLATED_WIDTH};
 use std::ops::ControlFlow;
-use turgor_bvp::arclength::first_branch_point;
+use turgor_bvp::arclength::{first_branch_point, ArclengthError, StopReason};
 use turgor_bvp::continuation::{ContinuationFailure, MAX_PATH_DEFECT};
 use turgor_bvp::multiseg::{
     multi_continuation, solve_multi_fixed_mesh, solve_multi_linearized, MultiFamily,
@@ -223,25 +223,30 @@ fn first_load_options(opts: &SolveOptions, cells: usize) -> ContinuationOptions 
 /// [`LOG_PHASE_END`] ([`load_path`]): the linear path barely moved.
 const LOG_RETRY_BELOW: f64 = 1e-4;
 
-/// The end of the steps in `ln τ` of [`load_path`]: past it the loads go on in linear steps
-/// (from a first step of this size), which approach a fold in small steps where long steps in
-/// `ln τ` can jump it (12 double-walled cells with ℬ = 1e-7 at 𝒫 = 1e-4 under 𝒢 = 0.3, whose
+/// The end of the steps in `ln τ` of [`load_path`]: past it the loads go on by
+/// pseudo-arclength, which follows the branch through a fold where natural-parameter steps
+/// can jump it unseen. 12 double-walled cells with ℬ = 1e-7 at 𝒫 = 1e-4 under 𝒢 = 0.3, whose
 /// path folds at 𝒢 = 9.88e-3: ln τ steps all the way jumped from 𝒢 = 2.6e-3 to 1.2e-2 and
-/// returned the snapped-through chain; with the linear steps from here the fold stops the
-/// continuation, and is located).
+/// returned the snapped-through chain with no warning (the determinant's sign the same at
+/// both ends). Linear steps from here, with the sign checked 16 times per decade of τ, still
+/// jumped a pair of folds of 16 such cells at 𝒫 = 1e-5 (𝒢 = 3.49e-3). By arclength every
+/// one of these stops at its fold.
 const LOG_PHASE_END: f64 = 1e-3;
 
 /// The end loads' path of `family` from its unloaded state `sol` (its linearization `lin`)
 /// to `τ = to`: linear steps ([`load_options`]), or, where those fail below
 /// [`LOG_RETRY_BELOW`], steps of `ln τ` to [`LOG_PHASE_END`] ([`first_load_options`]) and
-/// linear ones from there.
+/// pseudo-arclength from there to `to`, stopping at its first fold (reported as a failed
+/// step past the last point before it, `BvpError::SignChange`) or after [`LOG_PATH_POINTS`]
+/// points. The arclength costs more than natural steps (150 cells under 𝒢 = 0.01: 13–16 s
+/// against 3.6 s), and is taken only where the linear steps failed.
 fn load_path(
     family: &LoadFamily,
     sol: &MultiSolution,
     lin: Option<MultiLinearization>,
     to: f64,
     opts: &SolveOptions,
-) -> Result<(MultiSolution, MultiLinearization, bool), ContinuationError<Error>> {
+) -> Result<(MultiSolution, MultiLinearization), ContinuationError<Error>> {
     let cells = family.base.cells();
     let linear = load_options(opts, cells);
     let run = |start: MultiSolution,
@@ -262,7 +267,7 @@ fn load_path(
                 ) =>
         {
             let switch = LOG_PHASE_END.min(to);
-            let (s, mut l) = run(
+            let (s, l) = run(
                 sol.clone(),
                 None,
                 0.0,
@@ -270,72 +275,93 @@ fn load_path(
                 &first_load_options(opts, cells),
             )?;
             if switch >= to {
-                return Ok((s, l, true));
+                return Ok((s, l));
             }
-            let rest = ContinuationOptions {
-                initial_step: switch,
-                ..linear
+            // From there pseudo-arclength, which follows the branch through a fold instead of
+            // jumping it (a floppy chain's path may fold: a cell snapping through under
+            // gravity), to `to` or its first fold.
+            let aopts = trace_arclength_options(
+                (-1.0, to),
+                (LOG_PATH_POINTS, Some(1)),
+                path_solver(opts, cells),
+            );
+            let stop = |reached: &MultiBranchPoint, attempted: f64, cause: BvpError| {
+                ContinuationError::Failed(ContinuationFailure {
+                    reached: reached.lambda,
+                    target: to,
+                    attempted,
+                    step: attempted - reached.lambda,
+                    cause,
+                    residual: reached.solution.max_residual,
+                    params: reached.solution.globals.clone(),
+                })
             };
-            // A floppy chain's path may fold (a cell snapping through under gravity) and the
-            // linear steps jump the fold: they stop at each of [`SIGN_CHECKS_PER_DECADE`]
-            // targets per decade of τ, where the determinant's sign is compared with the last.
-            let n = (SIGN_CHECKS_PER_DECADE * (to / switch).log10())
-                .ceil()
-                .max(1.0);
-            let targets: Vec<f64> = (1..=n as usize)
-                .map(|k| (switch * (to / switch).powf(k as f64 / n)).min(to))
-                .collect();
-            let mut last = (
-                switch,
-                s.globals.clone(),
-                s.max_residual,
-                l.det_sign(&family.problem(switch)).ok(),
-            );
-            let checked = multi_continuation(
-                family,
-                s,
-                Some(l),
-                switch,
-                &targets,
-                &rest,
-                |_, tau, state, lin| {
-                    let sign = lin.det_sign(&family.problem(tau)).ok();
-                    if let (Some(a), Some(b)) = (last.3, sign) {
-                        if a != b {
-                            return Err(ContinuationFailure {
-                                reached: last.0,
-                                target: to,
-                                attempted: tau,
-                                step: tau - last.0,
-                                cause: BvpError::SignChange {
-                                    from: last.0,
-                                    to: tau,
-                                },
-                                residual: last.2,
-                                params: last.1.clone(),
-                            });
+            let branch =
+                multi_arclength(
+                    family,
+                    s,
+                    switch,
+                    1.0,
+                    &aopts,
+                    |_| ControlFlow::Continue(()),
+                )
+                .map_err(|e| {
+                    let (at, cause) = match e {
+                        ArclengthError::Stalled { cause, branch, .. } => {
+                            match branch.points.last() {
+                                Some(p) => return stop(p, p.lambda, cause),
+                                None => (switch, cause),
+                            }
                         }
-                    }
-                    last = (tau, state.globals.clone(), state.max_residual, sign);
-                    Ok(())
-                },
-            );
-            // Its targets are the checks': the failure is reported against `to`.
-            checked.map(|(s, l)| (s, l, true)).map_err(|e| match e {
-                ContinuationError::Failed(f) | ContinuationError::Callback(f) => {
-                    ContinuationError::Failed(ContinuationFailure { target: to, ..f })
+                        ArclengthError::Start(cause) => (switch, cause),
+                        other => (switch, BvpError::Invalid(other.to_string())),
+                    };
+                    ContinuationError::Failed(ContinuationFailure {
+                        reached: at,
+                        target: to,
+                        attempted: at,
+                        step: 0.0,
+                        cause,
+                        residual: f64::NAN,
+                        params: Vec::new(),
+                    })
+                })?;
+            let last = branch.points.last().expect("a trace has its start");
+            if let Some(fold) = branch.folds.first() {
+                let before = &branch.points[fold.point_index.saturating_sub(1)];
+                return Err(stop(
+                    before,
+                    fold.lambda,
+                    BvpError::SignChange {
+                        from: before.lambda,
+                        to: fold.lambda,
+                    },
+                ));
+            }
+            match branch.stop {
+                StopReason::LambdaBound { landed: true, .. } => {
+                    let sol = last.solution.clone();
+                    let lin = MultiLinearization::new(&family.problem(to), &sol)
+                        .map_err(|c| stop(last, to, c))?;
+                    Ok((sol, lin))
                 }
-            })
+                _ => Err(stop(
+                    last,
+                    to,
+                    BvpError::NewtonFailed {
+                        iterations: 0,
+                        step_norm: f64::NAN,
+                    },
+                )),
+            }
         }
-        other => other.map(|(s, l)| (s, l, false)),
+        other => other,
     }
 }
 
-/// Determinant-sign checks per decade of `τ` on the linear part of [`load_path`]'s
-/// log-started path: 12 double-walled cells with ℬ = 1e-7 at 𝒫 = 1e-5 fold at 𝒢 = 3.37e-3;
-/// under 𝒢 = 0.1 the linear steps from τ = 1e-3 jumped that fold with no sign of it at their
-/// end.
-const SIGN_CHECKS_PER_DECADE: f64 = 16.0;
+/// Points of the pseudo-arclength part of [`load_path`]'s log-started path (at most; each a
+/// solve of the whole chain on the path's meshes).
+const LOG_PATH_POINTS: usize = 400;
 
 fn convergence<E>(
     e: ContinuationError<E>,
@@ -750,7 +776,7 @@ fn apply_loads(
         })?,
     };
     let start_sign = lin.det_sign(at).ok();
-    let (sol, mut lin, log_started) =
+    let (sol, mut lin) =
         load_path(&family, sol, Some(lin), 1.0, opts).map_err(|e| fail(e, start_sign))?;
     let end_sign = lin.det_sign(target).ok();
     let mut warnings = Vec::new();
@@ -759,19 +785,8 @@ fn apply_loads(
             warnings.push(passed_singular_point());
         }
     }
-    if log_started {
-        warnings.push(LOG_STARTED.to_string());
-    }
     Ok((sol, lin, warnings))
 }
-
-/// The warning of an equilibrium whose end loads were started in steps of `ln τ`
-/// ([`load_path`]).
-const LOG_STARTED: &str = "the chain is floppy under its first loads (their linear steps \
-     failed near the unloaded chain), so they were started from τ = 1e-7 in steps of ln τ; the \
-     determinant's sign was checked at 16 loads per decade of τ on the way, but a pair of folds \
-     between two checks (a snap-through and back) is not seen: this state may lie on another \
-     branch than the unloaded chain's (smaller loads show whether it is reached continuously)";
 
 /// Chains of at most this many cells have the fold of a failed end-loads path located
 /// ([`first_load_fold`]; each of its up to [`FOLD_SEARCH_POINTS`] points is a solve of the
@@ -857,7 +872,7 @@ fn first_load_fold(
     let (start, lambda0) = if from_unloaded {
         (sol.clone(), 0.0)
     } else {
-        let (last, _, _) = load_path(family, sol, None, reached, opts).ok()?;
+        let (last, _) = load_path(family, sol, None, reached, opts).ok()?;
         // The same state as the failed continuation's (its steps to `reached` need not be
         // the same ones): else another branch, and no fold is reported.
         let same = last.globals.len() == reached_globals.len()
@@ -1595,11 +1610,10 @@ mod tests {
 
     /// A floppy chain's log-started path does not jump its fold: 12 double-walled cells with
     /// ℬ = 1e-7 at 𝒫 = 1e-4 fold under gravity at 𝒢 = 9.877e-3. Under 𝒢 = 0.0099 the linear
-    /// steps alone reach that fold; under 𝒢 = 0.3 they fail at once, and the path started in
-    /// steps of ln τ jumped it with long steps (returning the snapped-through chain, no
-    /// warning) until the steps turned linear past τ = 1e-3 with the determinant's sign
-    /// checked. Both now stop at the same fold in 𝒢 (1.3e-7 relative apart, asserted to 1e-5:
-    /// two paths on their own meshes).
+    /// steps alone reach that fold; under 𝒢 = 0.3 they fail at once, and a path in steps of
+    /// ln τ all the way jumped it (returning the snapped-through chain, no warning); past
+    /// τ = 1e-3 it now goes on by pseudo-arclength. Both stop at the same fold in 𝒢 (1.3e-7
+    /// relative apart, asserted to 1e-5: two paths on their own meshes).
     #[test]
     fn a_floppy_chain_stops_at_its_fold_under_gravity() {
         let cell = Cell::symmetric(0.5, 1e-7, std::f64::consts::FRAC_PI_4).unwrap();
