@@ -223,6 +223,12 @@ fn first_load_options(opts: &SolveOptions, cells: usize) -> ContinuationOptions 
 /// [`LOG_PHASE_END`] ([`load_path`]): the linear path barely moved.
 const LOG_RETRY_BELOW: f64 = 1e-4;
 
+/// Chains of at most this many cells take [`load_path`]'s log-started path where their linear
+/// steps fail: its pseudo-arclength leg is a solve of the whole chain per point (150 cells of
+/// the default cell at 𝒫 = 1e-3 under 𝒢 = 0.01: 9–16 s to τ = 1; 400 cells: 96 s, failing).
+/// Longer chains keep the linear steps' error, at once.
+const LOG_RETRY_CELLS: usize = 150;
+
 /// The end of the steps in `ln τ` of [`load_path`]: past it the loads go on by
 /// pseudo-arclength, which follows the branch through a fold where natural-parameter steps
 /// can jump it unseen. 12 double-walled cells with ℬ = 1e-7 at 𝒫 = 1e-4 under 𝒢 = 0.3, whose
@@ -238,7 +244,7 @@ const LOG_PHASE_END: f64 = 1e-3;
 /// [`LOG_RETRY_BELOW`], steps of `ln τ` to [`LOG_PHASE_END`] ([`first_load_options`]) and
 /// pseudo-arclength from there to `to`, stopping at its first fold (reported as a failed
 /// step past the last point before it, `BvpError::SignChange`) or after [`LOG_PATH_POINTS`]
-/// points. The arclength costs more than natural steps (150 cells under 𝒢 = 0.01: 13–16 s
+/// points. The arclength costs more than natural steps (150 cells under 𝒢 = 0.01: 9–16 s
 /// against 3.6 s), and is taken only where the linear steps failed.
 fn load_path(
     family: &LoadFamily,
@@ -260,7 +266,8 @@ fn load_path(
     };
     match run(sol.clone(), lin, 0.0, to, &linear) {
         Err(ContinuationError::Failed(f))
-            if f.reached < LOG_RETRY_BELOW
+            if cells <= LOG_RETRY_CELLS
+                && f.reached < LOG_RETRY_BELOW
                 && matches!(
                     f.cause,
                     BvpError::NewtonFailed { .. } | BvpError::PathDefect { .. }
