@@ -3,8 +3,9 @@
 
 Draws random chains (fixed seed) over a box of parameters — N = 1…5 (`--cells`), double and
 single shared walls, flaccid and straight natural curvature, 𝒜 0.3–1, ℬ 1e-5–1e-3
-(`--bending`), Θ 0.5–π/2, 𝒫 1e-4–0.3, a couple μ̂ up to ±3e-3 on about half, gravity 𝒢 up to
-1e-3 on a third of the symmetric cells; asymmetric cells and end forces through chain
+(`--bending`), Θ 0.5–π/2, 𝒫 1e-4–0.3 (`--pressure`), a couple μ̂ up to ±3e-3 on about half,
+gravity 𝒢 up to 1e-3 on a third of the symmetric cells (`--gravity LO HI`: on all of them,
+log-uniformly); asymmetric cells and end forces through chain
 configs (TOML, SI numbers with L̄ = 1 m, Ȳ = 1 N/m), and with `--pressures K` K chains with a
 pressure per cell (not uniform: turgor continues them from the flaccid chain) — and solves each with `turgor chain …
 --error-tol 1e-10` and with bench/peer/chain_peer.py (tol 1e-8, good to ~1e-11). Every
@@ -17,6 +18,8 @@ balance, mirror symmetry and uniformity where they hold).
     bench/chain/census --cases 10 2 2  # fewer
     bench/chain/census --cases 16 4 2 --bending 1e-7 1e-5 --seed 17  # thin walls (small ℬ)
     bench/chain/census --cases 0 0 0 --pressures 12 --seed 19  # a pressure per cell
+    bench/chain/census --cases 20 0 0 --bending 1e-7 1e-4 --pressure 1e-6 1e-2 \
+        --gravity 1e-3 0.3 --seed 20  # floppy chains under their weight
 
 Writes target/chain-census/results.jsonl (one record per case) and prints a summary; exits 1
 if any case disagrees, fails in turgor only, or fails a check.
@@ -39,6 +42,9 @@ PEER_TOL = 1e-8
 TURGOR = PY = OUT = None  # set by main()
 BENDING = (1e-5, 1e-3)  # the range of ℬ drawn (--bending)
 CELLS = (1, 5)  # the range of N drawn (--cells)
+PRESSURES = (1e-4, 0.3)  # the range of 𝒫 drawn (--pressure)
+GRAVITY = None  # (LO, HI): every symmetric chain under 𝒢 drawn log-uniformly (--gravity)
+PROPORTIONAL = False  # the peer's end loads ramped together, as turgor's (--proportional)
 
 
 def peer_module():
@@ -187,6 +193,8 @@ def peer_cmd(c, tol, sign=1.0):
         cmd += ["--asym", ",".join(f"{k}={v!r}" for k, v in c["asym"].items())]
     if c["Fx"] or c["Fz"]:
         cmd += [f"--end-force={c['Fx']!r},{c['Fz']!r}"]
+    if PROPORTIONAL:
+        cmd += ["--proportional"]
     return cmd
 
 
@@ -229,11 +237,13 @@ def draw(rng, kind, idx):
          "aspect": round(rng.uniform(0.3, 1.0), 6),
          "bending": float(f"{loguni(rng, *BENDING):.6g}"),
          "theta": round(rng.uniform(0.5, math.pi / 2), 6),
-         "P": float(f"{loguni(rng, 1e-4, 0.3):.6g}"),
+         "P": float(f"{loguni(rng, *PRESSURES):.6g}"),
          "mu": 0.0, "G": 0.0, "Fx": 0.0, "Fz": 0.0, "asym": None}
     if rng.random() < 0.5:
         c["mu"] = round(rng.uniform(-3e-3, 3e-3), 9)
-    if kind == "sym" and rng.random() < 1 / 3:
+    if kind == "sym" and GRAVITY is not None:
+        c["G"] = float(f"{loguni(rng, *GRAVITY):.6g}")
+    elif kind == "sym" and rng.random() < 1 / 3:
         c["G"] = float(f"{rng.uniform(0, 1e-3):.6g}")
     if kind in ("asym", "force") and (kind == "asym" or rng.random() < 0.5):
         while True:
@@ -281,7 +291,7 @@ def one_case(c):
 
 
 def main():
-    global TURGOR, PY, OUT, BENDING, CELLS
+    global TURGOR, PY, OUT, BENDING, CELLS, PRESSURES, GRAVITY, PROPORTIONAL
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cases", type=int, nargs=3, default=[80, 10, 5],
                     metavar=("SYMMETRIC", "ASYMMETRIC", "FORCE"))
@@ -293,6 +303,16 @@ def main():
                     help="the range of ℬ drawn, log-uniformly (default 1e-5 1e-3)")
     ap.add_argument("--cells", type=int, nargs=2, default=list(CELLS), metavar=("LO", "HI"),
                     help="the range of N drawn, uniformly (default 1 5)")
+    ap.add_argument("--pressure", type=float, nargs=2, default=list(PRESSURES),
+                    metavar=("LO", "HI"), help="the range of 𝒫 drawn, log-uniformly "
+                                                "(default 1e-4 0.3)")
+    ap.add_argument("--gravity", type=float, nargs=2, metavar=("LO", "HI"),
+                    help="every symmetric chain under a 𝒢 drawn log-uniformly in this range "
+                         "(default: a third of them, uniformly up to 1e-3)")
+    ap.add_argument("--proportional", action="store_true",
+                    help="the peer ramps the couple, gravity and end force together, along "
+                         "turgor's path (default: one after the other), so that both stop at "
+                         "the same fold")
     ap.add_argument("--turgor", default=os.path.join(ROOT, "target", "release", "turgor"))
     ap.add_argument("--python", default=sys.executable, help="python with scipy, for the peer")
     ap.add_argument("--out", default=os.path.join(ROOT, "target", "chain-census"))
@@ -301,9 +321,15 @@ def main():
         ap.error(f"--cells {a.cells[0]} {a.cells[1]}: need 1 <= LO <= HI")
     if not 0 < a.bending[0] <= a.bending[1] <= 1:
         ap.error(f"--bending {a.bending[0]} {a.bending[1]}: need 0 < LO <= HI <= 1")
+    if not 0 < a.pressure[0] <= a.pressure[1]:
+        ap.error(f"--pressure {a.pressure[0]} {a.pressure[1]}: need 0 < LO <= HI")
+    if a.gravity is not None and not 0 < a.gravity[0] <= a.gravity[1]:
+        ap.error(f"--gravity {a.gravity[0]} {a.gravity[1]}: need 0 < LO <= HI")
     if a.pressures < 0:
         ap.error(f"--pressures {a.pressures}: need K >= 0")
     TURGOR, PY, OUT, BENDING, CELLS = a.turgor, a.python, a.out, tuple(a.bending), tuple(a.cells)
+    PRESSURES, GRAVITY = tuple(a.pressure), a.gravity and tuple(a.gravity)
+    PROPORTIONAL = a.proportional
     os.makedirs(os.path.join(OUT, "configs"), exist_ok=True)
     rng = random.Random(a.seed)
     n_sym, n_asym, n_force = a.cases

@@ -481,10 +481,12 @@ class Chain:
         return sol
 
     def solve(self, pressure, moment=0.0, gravity=0.0, tol=1e-8, force=(0.0, 0.0),
-              path_tol=None, per_decade=5, p_start=1e-3, steps=2, guess=None):
+              path_tol=None, per_decade=5, p_start=1e-3, steps=2, guess=None,
+              proportional=False):
         """Flaccid chain → pressure (log steps from p_start·𝒫, per_decade a decade) → couple
         M (= μ̂ L_L, `steps` linear steps) → gravity 𝒢 → end force, all at `path_tol`
-        (default max(tol, 1e-4)): solve_bvp only ever adds nodes, so a continuation at the
+        (default max(tol, 1e-4)); with `proportional` the couple, gravity and end force
+        together, as fractions τ of theirs (turgor's path): solve_bvp only ever adds nodes, so a continuation at the
         final tolerance carries every intermediate state's refinement (and the node explosions
         of poorly converged steps) to the end. Then one solve at `tol` from the last state.
         `pressure`: one 𝒫 or one per cell. A failed step is halved."""
@@ -503,16 +505,23 @@ class Chain:
             g, sol = self._path(lambda l: {**load, "P": l * P}, 0.0, lam, g, ptol)
         load = {**load, "P": P}
         ramp = list(np.linspace(0, 1, steps + 1)[1:])
+        final = {**load, "M": M, "G": gravity, "Fx": force[0], "Fz": force[1]}
+        if proportional and any(final[k] != 0.0 for k in ("M", "G", "Fx", "Fz")):
+            g, sol = self._path(lambda l: {**load, "M": l * M, "G": l * gravity,
+                                           "Fx": l * force[0], "Fz": l * force[1]},
+                                0.0, ramp, g, ptol)
+            load = final
+            M, gravity, force = 0.0, 0.0, (0.0, 0.0)  # applied: no more steps below
         if M != 0.0:
             g, sol = self._path(lambda l: {**load, "M": l * M}, 0.0, ramp, g, ptol)
-        load = {**load, "M": M}
+        load = {**load, "M": final["M"]}
         if gravity != 0.0:
             g, sol = self._path(lambda l: {**load, "G": l * gravity}, 0.0, ramp, g, ptol)
-        load = {**load, "G": gravity}
+        load = {**load, "G": final["G"]}
         if force[0] != 0.0 or force[1] != 0.0:
             g, sol = self._path(lambda l: {**load, "Fx": l * force[0], "Fz": l * force[1]},
                                 0.0, ramp, g, ptol)
-        load = {**load, "Fx": force[0], "Fz": force[1]}
+        load = final
         if tol < ptol:
             sol, ok = self.solve_once(load, g, tol)
             if not ok:
@@ -820,7 +829,8 @@ def run(args):
     chain, pressure = build(args)
     force = tuple(float(v) for v in args.end_force.split(",")) if args.end_force else (0., 0.)
     t0 = time.perf_counter()
-    sol, load = chain.solve(pressure, args.moment, args.gravity, tol=args.tol, force=force)
+    sol, load = chain.solve(pressure, args.moment, args.gravity, tol=args.tol, force=force,
+                            proportional=args.proportional)
     out = chain.outputs(sol, load)
     dt = time.perf_counter() - t0
     if args.actuator:
@@ -852,6 +862,9 @@ def main(argv=None):
                     help="default double (single for --actuator)")
     ap.add_argument("--natural", choices=("flaccid", "straight"), default="flaccid")
     ap.add_argument("--tol", type=float, default=1e-8)
+    ap.add_argument("--proportional", action="store_true",
+                    help="the couple, gravity and end force ramped together (turgor's path), "
+                         "not one after the other")
     ap.add_argument("--asym", default=None, help="e.g. R_E=2,R_L=1.2 (R_E, R_h, R_L, R_Theta)")
     ap.add_argument("--actuator", nargs=2, metavar=("E_Pa", "PRESSURE_Pa"), default=None,
                     help="the §V device's cells (L_L = 10 mm, L± = 20 mm, h = 1 mm, Θ₊ = 0, "

@@ -267,102 +267,121 @@ fn load_path(
     match run(sol.clone(), lin, 0.0, to, &linear) {
         Err(ContinuationError::Failed(f))
             if cells <= LOG_RETRY_CELLS
-                && f.reached < LOG_RETRY_BELOW
                 && matches!(
                     f.cause,
                     BvpError::NewtonFailed { .. } | BvpError::PathDefect { .. }
                 ) =>
         {
-            let switch = LOG_PHASE_END.min(to);
-            let (s, l) = run(
-                sol.clone(),
-                None,
-                0.0,
-                switch,
-                &first_load_options(opts, cells),
-            )?;
-            if switch >= to {
-                return Ok((s, l));
-            }
-            // From there pseudo-arclength, which follows the branch through a fold instead of
-            // jumping it (a floppy chain's path may fold: a cell snapping through under
-            // gravity), to `to` or its first fold.
-            let aopts = trace_arclength_options(
-                (-1.0, to),
-                (LOG_PATH_POINTS, Some(1)),
-                path_solver(opts, cells),
-            );
-            let stop = |reached: &MultiBranchPoint, attempted: f64, cause: BvpError| {
-                ContinuationError::Failed(ContinuationFailure {
-                    reached: reached.lambda,
-                    target: to,
-                    attempted,
-                    step: attempted - reached.lambda,
-                    cause,
-                    residual: reached.solution.max_residual,
-                    params: reached.solution.globals.clone(),
-                })
-            };
-            let branch =
-                multi_arclength(
-                    family,
-                    s,
+            if f.reached < LOG_RETRY_BELOW {
+                let switch = LOG_PHASE_END.min(to);
+                let (s, l) = run(
+                    sol.clone(),
+                    None,
+                    0.0,
                     switch,
-                    1.0,
-                    &aopts,
-                    |_| ControlFlow::Continue(()),
-                )
-                .map_err(|e| {
-                    let (at, cause) = match e {
-                        ArclengthError::Stalled { cause, branch, .. } => {
-                            match branch.points.last() {
-                                Some(p) => return stop(p, p.lambda, cause),
-                                None => (switch, cause),
-                            }
-                        }
-                        ArclengthError::Start(cause) => (switch, cause),
-                        other => (switch, BvpError::Invalid(other.to_string())),
-                    };
-                    ContinuationError::Failed(ContinuationFailure {
-                        reached: at,
-                        target: to,
-                        attempted: at,
-                        step: 0.0,
-                        cause,
-                        residual: f64::NAN,
-                        params: Vec::new(),
-                    })
-                })?;
-            let last = branch.points.last().expect("a trace has its start");
-            if let Some(fold) = branch.folds.first() {
-                let before = &branch.points[fold.point_index.saturating_sub(1)];
-                return Err(stop(
-                    before,
-                    fold.lambda,
-                    BvpError::SignChange {
-                        from: before.lambda,
-                        to: fold.lambda,
-                    },
-                ));
-            }
-            match branch.stop {
-                StopReason::LambdaBound { landed: true, .. } => {
-                    let sol = last.solution.clone();
-                    let lin = MultiLinearization::new(&family.problem(to), &sol)
-                        .map_err(|c| stop(last, to, c))?;
-                    Ok((sol, lin))
+                    &first_load_options(opts, cells),
+                )?;
+                if switch >= to {
+                    return Ok((s, l));
                 }
-                _ => Err(stop(
-                    last,
-                    to,
-                    BvpError::NewtonFailed {
-                        iterations: 0,
-                        step_norm: f64::NAN,
-                    },
-                )),
+                return arclength_leg(family, s, switch, to, path_solver(opts, cells));
+            }
+            // The linear steps failed further on, with no fold seen yet: at a fold, or where
+            // the branch turns sharply (a pair of folds close together, which the fold
+            // search's longer arclength steps can jump). For chains of up to
+            // FOLD_SEARCH_CELLS_FROM_REACHED cells: from their state at `reached` (found
+            // again) by arclength on meshes adapted to `tol`, to `to` or the first fold; else
+            // their own failure stands.
+            if cells > FOLD_SEARCH_CELLS_FROM_REACHED {
+                return Err(ContinuationError::Failed(f));
+            }
+            let Ok((s, _)) = run(sol.clone(), None, 0.0, f.reached, &linear) else {
+                return Err(ContinuationError::Failed(f));
+            };
+            match arclength_leg(family, s, f.reached, to, solver_options(opts, cells)) {
+                Err(ContinuationError::Failed(g))
+                    if !matches!(g.cause, BvpError::SignChange { .. }) =>
+                {
+                    Err(ContinuationError::Failed(f))
+                }
+                other => other,
             }
         }
         other => other,
+    }
+}
+
+/// [`load_path`]'s pseudo-arclength leg from the state `s` at `τ = from` to `to`, stopping
+/// at its first fold (a failed step past the last point before it, `BvpError::SignChange`)
+/// or after [`LOG_PATH_POINTS`] points: it follows the branch through a fold where natural
+/// steps can jump it unseen (a floppy chain's path may fold: a cell snapping through under
+/// gravity), and through a sharp turn where they fail.
+fn arclength_leg(
+    family: &LoadFamily,
+    s: MultiSolution,
+    from: f64,
+    to: f64,
+    solver: SolverOptions,
+) -> Result<(MultiSolution, MultiLinearization), ContinuationError<Error>> {
+    let aopts = trace_arclength_options((-1.0, to), (LOG_PATH_POINTS, Some(1)), solver);
+    let stop = |reached: &MultiBranchPoint, attempted: f64, cause: BvpError| {
+        ContinuationError::Failed(ContinuationFailure {
+            reached: reached.lambda,
+            target: to,
+            attempted,
+            step: attempted - reached.lambda,
+            cause,
+            residual: reached.solution.max_residual,
+            params: reached.solution.globals.clone(),
+        })
+    };
+    let branch = multi_arclength(family, s, from, 1.0, &aopts, |_| ControlFlow::Continue(()))
+        .map_err(|e| {
+            let (at, cause) = match e {
+                ArclengthError::Stalled { cause, branch, .. } => match branch.points.last() {
+                    Some(p) => return stop(p, p.lambda, cause),
+                    None => (from, cause),
+                },
+                ArclengthError::Start(cause) => (from, cause),
+                other => (from, BvpError::Invalid(other.to_string())),
+            };
+            ContinuationError::Failed(ContinuationFailure {
+                reached: at,
+                target: to,
+                attempted: at,
+                step: 0.0,
+                cause,
+                residual: f64::NAN,
+                params: Vec::new(),
+            })
+        })?;
+    let last = branch.points.last().expect("a trace has its start");
+    if let Some(fold) = branch.folds.first() {
+        let before = &branch.points[fold.point_index.saturating_sub(1)];
+        return Err(stop(
+            before,
+            fold.lambda,
+            BvpError::SignChange {
+                from: before.lambda,
+                to: fold.lambda,
+            },
+        ));
+    }
+    match branch.stop {
+        StopReason::LambdaBound { landed: true, .. } => {
+            let sol = last.solution.clone();
+            let lin = MultiLinearization::new(&family.problem(to), &sol)
+                .map_err(|c| stop(last, to, c))?;
+            Ok((sol, lin))
+        }
+        _ => Err(stop(
+            last,
+            to,
+            BvpError::NewtonFailed {
+                iterations: 0,
+                step_norm: f64::NAN,
+            },
+        )),
     }
 }
 
@@ -749,9 +768,9 @@ fn apply_loads(
                 if f.reached > 0.0 && matches!(f.cause, BvpError::NewtonFailed { .. }
                     | BvpError::PathDefect { .. } | BvpError::Singular { .. }
                     | BvpError::SignChange { .. }));
-        let params = match &e {
-            ContinuationError::Failed(f) => f.params.clone(),
-            ContinuationError::Callback(_) => Vec::new(),
+        let (params, e_cause) = match &e {
+            ContinuationError::Failed(f) => (f.params.clone(), Some(f.cause.clone())),
+            ContinuationError::Callback(_) => (Vec::new(), None),
         };
         let mut e = convergence(
             e,
@@ -764,7 +783,22 @@ fn apply_loads(
             // A fold that stops the continuation lies past the last τ it reached, near the
             // failed attempt.
             let range = (c.reached, (c.attempted + FOLD_SEARCH_BEYOND).min(1.0));
-            if let Some(found) = first_load_fold(&family, sol, range, &params, start_sign, opts) {
+            let leg_fold = match &e_cause {
+                Some(BvpError::SignChange { to, .. }) => Some(*to),
+                _ => None,
+            };
+            let found = first_load_fold(&family, sol, range, &params, start_sign, opts).or(
+                // The arclength leg of `load_path` on meshes adapted to `tol` stopped at a
+                // fold the search's longer steps jumped: 4 single-walled cells, ℬ = 4.5e-7,
+                // 𝒫 = 8.0e-6, folds at τ = 0.0447402 and back at 0.0446742.
+                leg_fold.map(|fold| LoadFold {
+                    fold,
+                    branch_point: None,
+                    searched_from: c.reached,
+                    signs_compared: false,
+                }),
+            );
+            if let Some(found) = found {
                 c.suggestion = fold_suggestion(target, &found);
                 c.fold = Some(found.fold);
             }
@@ -844,6 +878,8 @@ struct LoadFold {
     /// seen if the determinant's signs at 0 and there differ (an even number of sign changes
     /// is not).
     searched_from: f64,
+    /// Whether the determinant's signs at `τ = 0` and at `searched_from` were compared.
+    signs_compared: bool,
 }
 
 /// The first fold in `τ` of the end loads' path `family` from its unloaded state `sol`
@@ -922,6 +958,7 @@ fn first_load_fold(
         fold: fold.lambda,
         branch_point,
         searched_from: lambda0,
+        signs_compared: start_sign.is_some(),
     })
 }
 
@@ -976,9 +1013,13 @@ fn fold_suggestion(target: &ChainModel, found: &LoadFold) -> String {
         )
     });
     let unchecked = if found.searched_from > 0.0 && found.branch_point.is_none() {
+        let compared = if found.signs_compared {
+            ", only the determinant's signs there and at τ = 0 compared"
+        } else {
+            ""
+        };
         format!(
-            " (branch points before τ = {:.4e} were not looked for, only the determinant's \
-             signs there and at τ = 0 compared)",
+            " (branch points before τ = {:.4e} were not looked for{compared})",
             found.searched_from
         )
     } else {
@@ -1650,6 +1691,45 @@ mod tests {
         );
     }
 
+    /// A pair of folds close together: 4 single-walled cells, ℬ = 4.5e-7 at 𝒫 = 8.0e-6, under
+    /// a couple and gravity (μ̂ = 3.3e-4, 𝒢 = 0.157), fold at τ = 0.0447402 and back at
+    /// 0.0446742, then go on to τ = 1 (a small snap-through). The linear steps fail at the
+    /// first fold, and the fold search from the unloaded chain jumps the pair; the arclength
+    /// from where they failed, on meshes adapted to `tol`, stops at it. The same fold in
+    /// 𝒢 from the loads asked and from 4.5 % of them (two paths, their own steps); just
+    /// below it the chain solves. (The scipy peer, ramping the loads together, solves at
+    /// 0.99 of the fold's loads to 4.6e-10, and its natural steps jump the pair too.)
+    #[test]
+    fn a_pair_of_folds_close_together_stops_the_loads_at_the_first() {
+        let cell = Cell::symmetric(0.571628, 4.50823e-7, 0.71152).unwrap();
+        let chain = Chain::uniform(&cell, 4, SharedWalls::Single, Natural::Flaccid).unwrap();
+        let (mu_hat, g_hat) = (3.30132e-4, 0.156737);
+        let load = |scale: f64| ChainLoad {
+            couple: scale * mu_hat * cell.moment_scale(),
+            gravity: Gravity {
+                acceleration: 1.0,
+                content_density: scale * g_hat * cell.mean_stretching_modulus()
+                    / cell.mean_length().powi(2),
+                wall_density: 0.0,
+            },
+            ..ChainLoad::uniform(4, cell.pressure_from_hat(8.04595e-6))
+        };
+        let opts = SolveOptions::default();
+        let fold = |scale: f64| {
+            let Err(Error::Convergence(c)) = solve_chain(&chain, &load(scale), &opts) else {
+                panic!("{scale} of the loads lies past the fold");
+            };
+            scale * c.fold.expect("the fold is located")
+        };
+        let (asked, near) = (fold(1.0), fold(0.045));
+        assert!((0.04474..0.044741).contains(&asked), "{asked}");
+        assert!(
+            (near - asked).abs() < 1e-5 * asked,
+            "{near} against {asked}"
+        );
+        assert!(solve_chain(&chain, &load(0.0447), &opts).is_ok());
+    }
+
     /// The fold message gives a branch point's ends with digits enough to tell them apart,
     /// and says where branch points were not looked for.
     #[test]
@@ -1661,36 +1741,45 @@ mod tests {
             ..ChainLoad::uniform(2, cell.pressure_from_hat(0.05))
         };
         let target = chain_model(&chain, &load).unwrap();
-        let say = |branch_point, searched_from| {
+        let say = |branch_point, searched_from, signs_compared| {
             fold_suggestion(
                 &target,
                 &LoadFold {
                     fold: 0.754,
                     branch_point,
                     searched_from,
+                    signs_compared,
                 },
             )
         };
-        let close = say(Some((0.75393967, 0.75394099)), 0.0);
+        let close = say(Some((0.75393967, 0.75394099)), 0.0, true);
         assert!(
             close.contains("between τ = 7.5393967e-1 and 7.5394099e-1"),
             "{close}"
         );
         assert!(!close.contains("not looked for"), "{close}");
-        let wide = say(Some((0.0, 0.7539)), 0.7539);
+        let wide = say(Some((0.0, 0.7539)), 0.7539, true);
         assert!(
             wide.contains("between τ = 0.0000e0 and 7.5390e-1"),
             "{wide}"
         );
-        let same = say(Some((0.75, 0.75)), 0.0);
+        let same = say(Some((0.75, 0.75)), 0.0, true);
         assert!(
             same.contains("between τ = 7.5000000000e-1 and 7.5000000000e-1"),
             "{same}"
         );
-        let unchecked = say(None, 0.7539);
+        let unchecked = say(None, 0.7539, true);
         assert!(
-            unchecked.contains("branch points before τ = 7.5390e-1 were not looked for"),
+            unchecked.contains(
+                "branch points before τ = 7.5390e-1 were not looked for, only the determinant's \
+                 signs there and at τ = 0 compared"
+            ),
             "{unchecked}"
+        );
+        let uncompared = say(None, 0.7539, false);
+        assert!(
+            uncompared.contains("branch points before τ = 7.5390e-1 were not looked for)"),
+            "{uncompared}"
         );
     }
 
