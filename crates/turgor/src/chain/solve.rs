@@ -864,7 +864,10 @@ const FOLD_SEARCH_BEYOND: f64 = 0.05;
 /// A fold the search finds below the `τ` the continuation reached, by more than this
 /// relative margin (the search's meshes are adapted to `tol`, the continuation's to the
 /// looser path tolerance), is not the one that stopped it: the continuation jumped it.
-const FOLD_BELOW_REACHED: f64 = 1e-6;
+/// The two meshes put one fold up to 1.1e-5 apart (census case `sym059`: 2 single-walled
+/// cells, ℬ = 1.1e-5, whose path reached τ = 0.6543984 past the search's fold at 0.6543912;
+/// with a margin of 1e-6 its fold went unreported).
+const FOLD_BELOW_REACHED: f64 = 1e-3;
 
 /// The first fold of an end loads' path ([`first_load_fold`]).
 struct LoadFold {
