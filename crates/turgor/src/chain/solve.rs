@@ -753,7 +753,7 @@ fn apply_loads(
     lin: Option<MultiLinearization>,
     opts: &SolveOptions,
     locate_fold: bool,
-) -> Result<(MultiSolution, MultiLinearization, Vec<String>), Error> {
+) -> Result<(MultiSolution, MultiLinearization, Option<String>), Error> {
     let family = LoadFamily {
         base: at.clone(),
         target: end_loads(target),
@@ -768,8 +768,15 @@ fn apply_loads(
                 if f.reached > 0.0 && matches!(f.cause, BvpError::NewtonFailed { .. }
                     | BvpError::PathDefect { .. } | BvpError::Singular { .. }
                     | BvpError::SignChange { .. }));
-        let (params, e_cause) = match &e {
-            ContinuationError::Failed(f) => (f.params.clone(), Some(f.cause.clone())),
+        // The fold where `load_path`'s arclength leg stopped, if it did.
+        let (params, leg_fold) = match &e {
+            ContinuationError::Failed(f) => (
+                f.params.clone(),
+                match f.cause {
+                    BvpError::SignChange { to, .. } => Some(to),
+                    _ => None,
+                },
+            ),
             ContinuationError::Callback(_) => (Vec::new(), None),
         };
         let mut e = convergence(
@@ -783,14 +790,11 @@ fn apply_loads(
             // A fold that stops the continuation lies past the last τ it reached, near the
             // failed attempt.
             let range = (c.reached, (c.attempted + FOLD_SEARCH_BEYOND).min(1.0));
-            let leg_fold = match &e_cause {
-                Some(BvpError::SignChange { to, .. }) => Some(*to),
-                _ => None,
-            };
             let found = first_load_fold(&family, sol, range, &params, start_sign, opts).or(
-                // The arclength leg of `load_path` on meshes adapted to `tol` stopped at a
-                // fold the search's longer steps jumped: 4 single-walled cells, ℬ = 4.5e-7,
-                // 𝒫 = 8.0e-6, folds at τ = 0.0447402 and back at 0.0446742.
+                // The arclength leg of `load_path` stopped at a fold the search's longer
+                // steps jumped (on meshes adapted to `tol` past a failure beyond
+                // LOG_RETRY_BELOW, on the path's below it): 4 single-walled cells,
+                // ℬ = 4.5e-7, 𝒫 = 8.0e-6, fold at τ = 0.0447402 and back at 0.0446742.
                 leg_fold.map(|fold| LoadFold {
                     fold,
                     branch_point: None,
@@ -820,13 +824,11 @@ fn apply_loads(
     let (sol, mut lin) =
         load_path(&family, sol, Some(lin), 1.0, opts).map_err(|e| fail(e, start_sign))?;
     let end_sign = lin.det_sign(target).ok();
-    let mut warnings = Vec::new();
-    if let (Some(a), Some(b)) = (start_sign, end_sign) {
-        if a != b {
-            warnings.push(passed_singular_point());
-        }
-    }
-    Ok((sol, lin, warnings))
+    let warning = match (start_sign, end_sign) {
+        (Some(a), Some(b)) if a != b => Some(passed_singular_point()),
+        _ => None,
+    };
+    Ok((sol, lin, warning))
 }
 
 /// Chains of at most this many cells have the fold of a failed end-loads path located
