@@ -148,6 +148,58 @@ fn a_chain_couple_past_its_fold_says_where_the_branch_folds() {
     }
 }
 
+/// A path whose linear steps jump the branch's fold (census case `force000`: one asymmetric
+/// cell under a couple and an end force; its branch folds at τ = 0.43348, below which direct
+/// solves of 0.433 of the loads succeed and of 0.434 fail at the fold, while the steps to the
+/// full loads passed it onto another branch and failed there at τ = 0.874): the error gives
+/// the fold of the unloaded chain's branch and says that the steps jumped it.
+#[test]
+fn a_fold_the_steps_jumped_is_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("force000.toml");
+    std::fs::write(
+        &config,
+        r#"[chain]
+cells = 1
+shared_walls = "single"
+natural = "flaccid"
+
+[top]
+E = 84.43958301278367
+h = 0.011999291999092058
+L = 0.935021608349369
+theta = 1.4029402574587484
+
+[bottom]
+E = 83.21039600286657
+h = 0.01185891228199468
+L = 1.064978391650631
+theta = 1.4975517425412517
+
+[lateral]
+E = 100.0
+h = 0.01
+L = 0.726583
+
+[load]
+p = 0.0004105
+couple = 0.0017166584186179999
+force_x = -1.8937e-05
+force_z = -1.558e-06
+"#,
+    )
+    .unwrap();
+    let o = turgor(&["chain", "--config", config.to_str().unwrap(), "--quiet"]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    for needle in [
+        "folds (snap-through) at τ = 4.33481",
+        "jumped this fold onto another branch and failed on it at τ = 8.74",
+    ] {
+        assert!(err.contains(needle), "{needle}: {err}");
+    }
+}
+
 #[test]
 fn chain_order_selects_the_scheme_of_the_outputs() {
     // 6th order (the default) and 4th order agree within their estimates.

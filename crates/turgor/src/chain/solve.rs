@@ -800,6 +800,7 @@ fn apply_loads(
                     branch_point: None,
                     searched_from: c.reached,
                     signs_compared: false,
+                    jumped_to: None,
                 }),
             );
             if let Some(found) = found {
@@ -885,20 +886,24 @@ struct LoadFold {
     searched_from: f64,
     /// Whether the determinant's signs at `τ = 0` and at `searched_from` were compared.
     signs_compared: bool,
+    /// The continuation in `τ` that failed had reached this `τ`, past the fold (by more than
+    /// [`FOLD_BELOW_REACHED`]): its steps jumped the fold onto another branch, and failed
+    /// there. `None` where it stopped at the fold.
+    jumped_to: Option<f64>,
 }
 
 /// The first fold in `τ` of the end loads' path `family` from its unloaded state `sol`
 /// (pseudo-arclength, [`multi_arclength`]), with `reached ≤ τ < upto ≤ 1` (`range`; below
 /// `reached` by at most [`FOLD_BELOW_REACHED`]): where a failed continuation in `τ` that
 /// reached `reached` stopped because the branch turns back (the chain's counterpart of
-/// [`crate::folds::first_moment_fold`]), and the first branch point before it, if any
+/// [`crate::folds::first_moment_fold`]) — or, below `reached`, the fold its steps jumped
+/// ([`LoadFold::jumped_to`]) —, and the first branch point before it, if any
 /// ([`first_branch_point`]): a uniform chain's branch meets branch points near its fold (its
 /// cells are copies: several eigenvalues vanish nearly together, docs/model.md §9.5), and a
 /// path through one may go on to a fold of another branch (4 double-walled cells at
 /// 𝒫 = 1e-3: the couple's trace folds at μ̂ = 7.7175e-3, the `τ` path passes a branch point
 /// between μ̂ = 7.61e-3 and 7.71e-3 and folds at 1.1868e-2). `None` if the path's first fold
-/// is not in that range (the continuation jumped one below `reached`; only a search from the
-/// unloaded chain can see that), it is not found
+/// is not below `upto` (or below `reached` in a search from there), it is not found
 /// within [`FOLD_SEARCH_POINTS`] points, the pseudo-arclength continuation fails, or the
 /// chain has more than [`FOLD_SEARCH_CELLS_FROM_REACHED`] cells. Chains of more than
 /// [`FOLD_SEARCH_CELLS`] cells start the search from the state at `reached`, found again by
@@ -943,10 +948,15 @@ fn first_load_fold(
         ControlFlow::Continue(())
     })
     .ok()?;
-    let fold = branch
-        .folds
-        .first()
-        .filter(|f| f.lambda >= reached * (1.0 - FOLD_BELOW_REACHED) && f.lambda < upto)?;
+    let fold = branch.folds.first().filter(|f| f.lambda < upto)?;
+    // A fold below `reached`: the continuation's steps jumped it (census case `force000`: one
+    // asymmetric cell under a couple and an end force, whose branch folds at τ = 0.43348
+    // while the linear steps went on, past a sign change of the determinant, to 0.874); only
+    // a search from the unloaded chain sees it.
+    let jumped_to = (fold.lambda < reached * (1.0 - FOLD_BELOW_REACHED)).then_some(reached);
+    if jumped_to.is_some() && !from_unloaded {
+        return None;
+    }
     let sign = |pt: &MultiBranchPoint| det_sign(&family.problem(pt.lambda), &pt.solution);
     let branch_point = if from_unloaded {
         first_branch_point(&branch, fold.point_index, sign)
@@ -964,6 +974,7 @@ fn first_load_fold(
         branch_point,
         searched_from: lambda0,
         signs_compared: start_sign.is_some(),
+        jumped_to,
     })
 }
 
@@ -1030,6 +1041,12 @@ fn fold_suggestion(target: &ChainModel, found: &LoadFold) -> String {
     } else {
         String::new()
     };
+    let jumped = found.jumped_to.map_or(String::new(), |to| {
+        format!(
+            "; the continuation's steps jumped this fold onto another branch and failed on it \
+             at τ = {to:.6e}"
+        )
+    });
     let trace = if l.couple != 0.0 {
         "; `turgor trace --cells N --vary moment` follows the couple's branch through its folds"
     } else {
@@ -1038,7 +1055,7 @@ fn fold_suggestion(target: &ChainModel, found: &LoadFold) -> String {
     format!(
         "smaller end loads or gravity: the branch folds (snap-through) at τ = {tau:.10e} of the \
          loads asked{loads} (located by pseudo-arclength continuation), the largest fraction \
-         of them the chain carries on this branch{unchecked}{before}{trace}"
+         of them the chain carries on this branch{unchecked}{before}{jumped}{trace}"
     )
 }
 
@@ -1754,6 +1771,7 @@ mod tests {
                     branch_point,
                     searched_from,
                     signs_compared,
+                    jumped_to: None,
                 },
             )
         };
