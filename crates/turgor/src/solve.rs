@@ -66,6 +66,9 @@ pub enum Order {
 /// ms; at 1e-8, 100 ms and 77 ms; at 1e-9, 188 ms and 87 ms.
 pub const SIXTH_ORDER_BELOW: f64 = 3e-8;
 
+/// Smallest [`SolveOptions::tol`] (below about 1e-10 the node budget may not suffice).
+pub const MIN_TOL: f64 = 1e-13;
+
 /// Smallest [`SolveOptions::error_tol`]: the round-off of the outputs in double precision
 /// (their differences between meshes stop falling near 1e-14).
 pub const MIN_ERROR_TOL: f64 = 1e-14;
@@ -86,7 +89,7 @@ impl Default for SolveOptions {
 impl SolveOptions {
     /// Check the options.
     pub fn validate(&self) -> Result<(), InputError> {
-        if !(self.tol.is_finite() && self.tol >= 1e-13 && self.tol <= 1e-2) {
+        if !(self.tol.is_finite() && self.tol >= MIN_TOL && self.tol <= 1e-2) {
             return Err(InputError::range("tol", self.tol, "in [1e-13, 1e-2]"));
         }
         if self.max_nodes < 10 || self.max_nodes > 10_000_000 {

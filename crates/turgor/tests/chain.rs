@@ -279,6 +279,45 @@ fn a_floppy_chain_hangs_from_its_clamp() {
     );
 }
 
+/// A cell that curls into a loop under a couple (census case `sym008`: one single-walled
+/// cell, ℬ = 3.2e-6, 𝒫 = 2.0e-4, rotated by −2.03 rad past a branch point; its top wall crosses
+/// itself): at the default `tol` 1e-4, Newton failed on the meshes the final solve refined
+/// to (and, at μ̂ = −1.8e-3, on those of the arclength leg past the linear steps' failure at
+/// τ = 0.782); both are tried again on meshes refined to a tenth of `tol`. The state agrees
+/// with the independent scipy peer (`bench/peer/chain_peer.py --cells 1 --aspect 0.982074
+/// --bending 3.22104e-06 --theta 0.707 --pressure 0.000201145 --moment=… --shared-walls
+/// single --tol 1e-08`) to 3e-12, and the warnings say that the wall crosses itself and that
+/// the path passed a singular point.
+#[test]
+fn a_cell_curled_into_a_loop_is_solved_and_flagged() {
+    let cell = Cell::symmetric(0.982074, 3.22104e-06, 0.707).unwrap();
+    let chain = Chain::uniform(&cell, 1, SharedWalls::Single, Natural::Flaccid).unwrap();
+    for (mu_hat, peer) in [
+        (-0.001820131, -2.0288722236771894),
+        (-0.0018, -2.0237913171876634),
+    ] {
+        let c = solve_chain(
+            &chain,
+            &load(&cell, 1, 0.000201145, mu_hat),
+            &SolveOptions::default(),
+        )
+        .unwrap();
+        assert!(
+            (c.rotation - peer).abs() < 1e-9,
+            "μ̂ = {mu_hat}: rotation {} against the peer's {peer}",
+            c.rotation
+        );
+        assert_eq!(c.crossing_cells().len(), 1, "μ̂ = {mu_hat}");
+        for needle in ["a wall intersects itself", "passed a singular point"] {
+            assert!(
+                c.warnings.iter().any(|w| w.contains(needle)),
+                "μ̂ = {mu_hat}: {needle}: {:?}",
+                c.warnings
+            );
+        }
+    }
+}
+
 /// Maxwell reciprocity of the chain, `∂A_total/∂M |_p = ∂β/∂p |_M`, with exact derivatives:
 /// single and double walls, symmetric and asymmetric cells, with and without a couple. The
 /// collocation equations are not exactly variational: the ratio's distance from 1 is a

@@ -2,7 +2,8 @@
 //! from a discrete solution and its stages; their exact derivatives along a sensitivity.
 
 use super::model::{wall_centres, ChainModel, WallGeometry, NX, NZ};
-use crate::equilibrium::{interpolant_max, SolutionData};
+use crate::equilibrium::{interpolant_max, Shape, SolutionData, WallProfile};
+use crate::validity::Warning;
 use serde::Serialize;
 use turgor_bvp::multiseg::{
     MultiLinearization, MultiSegmentProblem, MultiSensitivity, MultiSolution,
@@ -390,7 +391,7 @@ impl ChainEquilibrium {
         } else {
             vec![]
         };
-        Self {
+        let mut eq = Self {
             rotation,
             tip_x_hat: walls[n].x_hat,
             tip_z_hat: walls[n].z_hat,
@@ -410,7 +411,53 @@ impl ChainEquilibrium {
             sixth_order: false,
             model,
             solution,
+        };
+        eq.warnings.extend(eq.contact_warning());
+        eq
+    }
+
+    /// The cells whose outline crosses itself ([`crate::validity::crossing`], as for the
+    /// single cell: a surface wall looping, or crossing the other or a lateral wall), with
+    /// the kind of crossing: such a state is past wall contact, which the model (rods that
+    /// pass through each other) does not describe. Crossings between different cells are
+    /// not looked for.
+    pub fn crossing_cells(&self) -> Vec<(usize, Warning)> {
+        let mut shapes: Vec<Shape> = vec![Shape::default(); self.model.cells()];
+        for p in self.profiles(1.0, 1.0) {
+            let wall = WallProfile {
+                x: p.x,
+                z: p.z,
+                ..WallProfile::default()
+            };
+            let shape = &mut shapes[p.cell - 1];
+            if p.top {
+                shape.top = wall;
+            } else {
+                shape.bottom = wall;
+            }
         }
+        shapes
+            .iter()
+            .enumerate()
+            .filter_map(|(j, s)| crate::validity::crossing(s).map(|w| (j + 1, w)))
+            .collect()
+    }
+
+    /// The warning of [`Self::crossing_cells`], if any cell's outline crosses itself.
+    fn contact_warning(&self) -> Option<String> {
+        let crossing = self.crossing_cells();
+        let (_, first) = crossing.first()?;
+        let cells: Vec<String> = crossing
+            .iter()
+            .take(10)
+            .map(|(j, _)| j.to_string())
+            .collect();
+        let more = if crossing.len() > 10 { ", …" } else { "" };
+        Some(format!(
+            "cell{} {}{more}: {first} (the model has no wall contact)",
+            if crossing.len() > 1 { "s" } else { "" },
+            cells.join(", ")
+        ))
     }
 
     /// The discrete solution (dimensionless, [`ChainModel`]).

@@ -14,7 +14,7 @@ use super::{Chain, ChainLoad};
 use crate::closure::Natural;
 use crate::error::{ConvergenceError, Error, InputError};
 use crate::folds::trace_arclength_options;
-use crate::solve::{inflation_suggestion, Order, SolveOptions, INFLATED_WIDTH};
+use crate::solve::{inflation_suggestion, Order, SolveOptions, INFLATED_WIDTH, MIN_TOL};
 use std::ops::ControlFlow;
 use turgor_bvp::arclength::{first_branch_point, ArclengthError, StopReason};
 use turgor_bvp::continuation::{ContinuationFailure, MAX_PATH_DEFECT};
@@ -153,7 +153,17 @@ fn finish(
     to_tol(model, sol, &lin, opts, cells)
 }
 
-/// [`finish`] for a path state `sol` (linearization `previous`) that needs the final solve.
+/// Where the final solve of [`to_tol`] fails with Newton not converging on one of the
+/// meshes it refines, it is tried again this many times, each on meshes refined to a tenth of
+/// the previous tolerance (the state reported then meets `tol` with room to spare). Census
+/// case `sym008` (one single-walled cell, ℬ = 3.2e-6, 𝒫 = 2.0e-4, μ̂ = −1.82e-3, rotated by
+/// −2.03 rad past a branch point): Newton failed on the meshes of 164 and 79 nodes that
+/// `tol` 1e-4 refined to, and converged on those of `tol` 1e-5 (185 and 83 nodes, then 340
+/// and 167), agreeing with the scipy peer to 3e-12.
+const FINAL_SOLVE_RETRIES: i32 = 2;
+
+/// [`finish`] for a path state `sol` (linearization `previous`) that needs the final solve;
+/// `at`: the load and its value there, for the error.
 fn to_tol(
     model: &ChainModel,
     sol: MultiSolution,
@@ -161,16 +171,32 @@ fn to_tol(
     opts: &SolveOptions,
     cells: usize,
 ) -> Result<(MultiSolution, MultiLinearization), Error> {
-    solve_multi_linearized(model, sol, &solver_options(opts, cells), Some(previous)).map_err(
-        |cause| {
-            single_failure(
-                "pressure 𝒫",
-                cause,
-                "the final solve at --tol failed: a looser tolerance (--tol) or a larger node \
-             budget (--max-nodes)",
-            )
-        },
-    )
+    let solve = |tol: f64, guess: MultiSolution| {
+        let sopts = SolverOptions {
+            tol,
+            ..solver_options(opts, cells)
+        };
+        solve_multi_linearized(model, guess, &sopts, Some(previous))
+    };
+    let mut result = solve(opts.tol, sol.clone());
+    for k in 1..=FINAL_SOLVE_RETRIES {
+        let tol = opts.tol * 10f64.powi(-k);
+        match &result {
+            Err(BvpError::NewtonFailed { .. } | BvpError::Singular { .. }) if tol >= MIN_TOL => {
+                result = solve(tol, sol.clone());
+            }
+            _ => break,
+        }
+    }
+    result.map_err(|cause| {
+        single_failure(
+            "the final solve at --tol (the loads asked)",
+            cause,
+            "the final solve at --tol failed, also on meshes refined to a tenth and a \
+             hundredth of it: a looser or tighter tolerance (--tol) or a larger node budget \
+             (--max-nodes)",
+        )
+    })
 }
 
 fn pressure_options(opts: &SolveOptions, cells: usize) -> ContinuationOptions {
@@ -298,13 +324,27 @@ fn load_path(
             let Ok((s, _)) = run(sol.clone(), None, 0.0, f.reached, &linear) else {
                 return Err(ContinuationError::Failed(f));
             };
-            match arclength_leg(family, s, f.reached, to, solver_options(opts, cells)) {
-                Err(ContinuationError::Failed(g))
-                    if !matches!(g.cause, BvpError::SignChange { .. }) =>
-                {
-                    Err(ContinuationError::Failed(f))
+            // A leg that fails short of a fold is tried once more on meshes refined to a
+            // tenth of `tol` (as the final solve, FINAL_SOLVE_RETRIES): census case `sym008`
+            // at μ̂ = −1.8e-3, whose linear steps left the branch at τ = 0.782, goes on to
+            // τ = 1 so, and not on the meshes of `tol` 1e-4.
+            let mut leg_tol = opts.tol;
+            loop {
+                let solver = SolverOptions {
+                    tol: leg_tol,
+                    ..solver_options(opts, cells)
+                };
+                match arclength_leg(family, s.clone(), f.reached, to, solver) {
+                    Err(ContinuationError::Failed(g))
+                        if !matches!(g.cause, BvpError::SignChange { .. }) =>
+                    {
+                        if leg_tol < opts.tol || 0.1 * leg_tol < MIN_TOL {
+                            return Err(ContinuationError::Failed(f));
+                        }
+                        leg_tol *= 0.1;
+                    }
+                    other => return other,
                 }
-                other => other,
             }
         }
         other => other,
