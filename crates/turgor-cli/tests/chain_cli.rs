@@ -198,6 +198,38 @@ force_z = -1.558e-06
     ] {
         assert!(err.contains(needle), "{needle}: {err}");
     }
+    // At half those loads the steps jump the fold and converge on another branch: the state
+    // is reported, with a warning that gives the fold (τ = 0.43348 / 0.5 of these loads).
+    let half = std::fs::read_to_string(&config)
+        .unwrap()
+        .replace(
+            "couple = 0.0017166584186179999",
+            "couple = 0.00085832920930899995",
+        )
+        .replace("force_x = -1.8937e-05", "force_x = -9.4685e-06")
+        .replace("force_z = -1.558e-06", "force_z = -7.79e-07");
+    std::fs::write(&config, half).unwrap();
+    let o = turgor(&[
+        "chain",
+        "--config",
+        config.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let warnings = json(&o)["warnings"].to_string();
+    for needle in [
+        "passed a singular point",
+        "folds (snap-through) at τ = 8.66962",
+        "which the steps jumped",
+    ] {
+        assert!(warnings.contains(needle), "{needle}: {warnings}");
+    }
 }
 
 #[test]

@@ -862,14 +862,29 @@ fn apply_loads(
         })?,
     };
     let start_sign = lin.det_sign(at).ok();
-    let (sol, mut lin) =
+    let (loaded, mut lin) =
         load_path(&family, sol, Some(lin), 1.0, opts).map_err(|e| fail(e, start_sign))?;
     let end_sign = lin.det_sign(target).ok();
     let warning = match (start_sign, end_sign) {
-        (Some(a), Some(b)) if a != b => Some(passed_singular_point()),
+        (Some(a), Some(b)) if a != b => {
+            // A fold the steps jumped is located as a failed path's is (chains of up to
+            // FOLD_SEARCH_CELLS cells, from the unloaded chain): census case `force000` at
+            // half its loads folds at τ = 0.86696 of them. A branch point passed with no fold
+            // before τ = 1, or a fold the search's own steps jump (the 3-cell chain of
+            // `a_couple_path_past_a_singular_point_is_said`, whose couple's trace folds at
+            // τ = 0.551: 56 points to τ = 1, no fold seen, 0.7 s), leaves the warning as it
+            // is.
+            let fold = (locate_fold && target.cells() <= FOLD_SEARCH_CELLS)
+                .then(|| first_load_fold(&family, sol, (0.0, 1.0), &[], start_sign, opts))
+                .flatten()
+                .map(|f| f.fold);
+            Some(passed_singular_point(
+                fold.map(|tau| (tau, loads_at(target, tau))),
+            ))
+        }
         _ => None,
     };
-    Ok((sol, lin, warning))
+    Ok((loaded, lin, warning))
 }
 
 /// Chains of at most this many cells have the fold of a failed end-loads path located
@@ -986,8 +1001,8 @@ fn first_load_fold(
     );
     let branch = multi_arclength(family, start, lambda0, 1.0, &aopts, |_| {
         ControlFlow::Continue(())
-    })
-    .ok()?;
+    });
+    let branch = branch.ok()?;
     let fold = branch.folds.first().filter(|f| f.lambda < upto)?;
     // A fold below `reached`: the continuation's steps jumped it (census case `force000`: one
     // asymmetric cell under a couple and an end force, whose branch folds at τ = 0.43348
@@ -1018,11 +1033,9 @@ fn first_load_fold(
     })
 }
 
-/// What to try when the end loads' path of `target` folds (`found`): the loads there,
-/// dimensionless (as `turgor chain`'s flags), a branch point passed before it, and, with a
-/// couple, the trace that follows its branch through its folds.
-fn fold_suggestion(target: &ChainModel, found: &LoadFold) -> String {
-    let tau = found.fold;
+/// The end loads of `target` at the fraction `tau` of them, dimensionless as `turgor chain`'s
+/// flags (": couple …, gravity …"; empty if it has none).
+fn loads_at(target: &ChainModel, tau: f64) -> String {
     let l = &target.loads;
     // μ̂ = M/(Ȳ L_L); the model's couple is M/(Ȳ L̄) and its wall lengths are over L̄.
     let couple_hat = |t: f64| t * l.couple / target.walls[0].length;
@@ -1043,11 +1056,21 @@ fn fold_suggestion(target: &ChainModel, found: &LoadFold) -> String {
     if l.weights != 0.0 {
         at.push(format!("the walls' own weight × {tau:.6}"));
     }
-    let loads = if at.is_empty() {
+    if at.is_empty() {
         String::new()
     } else {
         format!(": {}", at.join(", "))
-    };
+    }
+}
+
+/// What to try when the end loads' path of `target` folds (`found`): the loads there,
+/// dimensionless (as `turgor chain`'s flags), a branch point passed before it, and, with a
+/// couple, the trace that follows its branch through its folds.
+fn fold_suggestion(target: &ChainModel, found: &LoadFold) -> String {
+    let tau = found.fold;
+    let l = &target.loads;
+    let couple_hat = |t: f64| t * l.couple / target.walls[0].length;
+    let loads = loads_at(target, tau);
     let before = found.branch_point.map_or(String::new(), |(a, b)| {
         // Digits enough to tell the two ends apart (4 at least, 10 at most).
         let digits = (b.abs().max(a.abs()) / (b - a).abs()).log10().ceil() + 1.0;
@@ -1105,13 +1128,23 @@ fn fold_suggestion(target: &ChainModel, found: &LoadFold) -> String {
 /// is that of its energy's Hessian up to a fixed factor, and the number of unstable
 /// directions has changed by an odd number: from a stable unloaded chain, the state reported
 /// is unstable.
-fn passed_singular_point() -> String {
-    "the continuation in the end loads and gravity passed a singular point (the determinant of \
-     the Newton matrix changed sign between the unloaded and the loaded chain): the chain \
-     snaps through or branches on the way, and this equilibrium, past that point, is unstable \
-     if the unloaded chain is stable; `turgor trace --cells N` follows the branch through its \
-     folds"
-        .to_string()
+/// `fold`: where the branch of the unloaded chain folds first, if located (the fraction `τ`
+/// of the loads asked, and those loads there, [`loads_at`]).
+fn passed_singular_point(fold: Option<(f64, String)>) -> String {
+    let located = fold.map_or(String::new(), |(tau, loads)| {
+        format!(
+            "; the branch of the unloaded chain folds (snap-through) at τ = {tau:.10e} of the \
+             loads asked{loads} (located by pseudo-arclength continuation), which the steps \
+             jumped"
+        )
+    });
+    format!(
+        "the continuation in the end loads and gravity passed a singular point (the determinant \
+         of the Newton matrix changed sign between the unloaded and the loaded chain): the \
+         chain snaps through or branches on the way, and this equilibrium, past that point, is \
+         unstable if the unloaded chain is stable{located}; `turgor trace --cells N` follows \
+         the branch through its folds"
+    )
 }
 
 /// Where a chain's solve starts (docs/model.md §8.6).
