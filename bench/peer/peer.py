@@ -9,6 +9,25 @@ seeds the next), and B̂_eff by a central finite difference in the moment. Units
     python bench/peer/peer.py sweep               → the Fig. 3 sweep (5 Θ × 61 𝒫), timed
     python bench/peer/peer.py moment THETA P MU   → JSON of one state under the moment μ̂ = MU
                                                     (continuation in 𝒫, then in μ̂, 20 steps)
+
+Optional flags (anywhere after the command; without them every command behaves and prints
+exactly as above), for bench/peer/cell_census.py; --aspect, --bending and --extra apply to
+`solve` and `moment`:
+
+    --aspect A        𝒜 = L_L/L (default 0.5)
+    --bending B       ℬ = B/(Y L²) (default 1e-4; overrides `solve`'s optional 4th argument)
+    --tol T           solve_bvp's tol (default TOL = 1e-6)
+    --max-nodes N     solve_bvp's max_nodes (default MAX_NODES = 200000)
+    --mu-fd H         the finite-difference moment μ̂ of B̂_eff (default MU_HAT = 1e-6)
+    --richardson      B̂_eff from central differences at μ̂ = ±H and ±2H, extrapolated
+                      (Richardson: the O(H²) error removed, 4 solves instead of 2)
+    --points N        the area's trapezoidal rule on N uniform points of the interpolant
+                      (default POINTS = 20001; its error is ~1e-9 relative for thin walls)
+    --extra           also print strain_max (max |α − 1| over both walls, on the N points
+                      of the area's quadrature) and kappa_eff_hat (𝒜 · 2 sin φ / ŵ)
+
+μ̂ is turgor's, μ/(Y L_L) = μ/(Y 𝒜 L): the moment in the equations (units L = Y = 1) is
+μ = 𝒜 μ̂.
 """
 
 import json
@@ -93,15 +112,25 @@ class Cell:
             raise RuntimeError(f"solve_bvp failed at p={p}, mu={mu}: {sol.message}")
         return sol
 
-    def outputs(self, p, sol):
+    def outputs(self, p, sol, mu=0.0):
         w, phi, t = sol.p
-        s = np.linspace(0, 1, 20001)
+        s = np.linspace(0, 1, POINTS)
         y = sol.sol(s)
         dy = sol.sol(s, 1)
         corner = [-w / 2 - t / 2 * math.sin(phi), -w / 2 + t / 2 * math.sin(phi)]
         integrand = (corner[1] + y[4]) * dy[5] - (corner[0] + y[0]) * dy[1]
         area = 2 * (w * t * math.cos(phi) / 2 + np.trapezoid(integrand, s))
-        return {"phi": phi, "w_hat": w, "t_hat": t / self.a, "area_hat": area / self.a}
+        out = {"phi": phi, "w_hat": w, "t_hat": t / self.a, "area_hat": area / self.a}
+        if EXTRA:
+            tt, nn = self.forces(p, w, phi, t, mu)
+            strain = 0.0
+            for i, sigma in enumerate((1.0, -1.0)):
+                x, z, th = y[4 * i: 4 * i + 3]
+                q = tt[i] * np.cos(th) + nn[i] * np.sin(th) + sigma * p * (z * np.cos(th) - x * np.sin(th))
+                strain = max(strain, float(np.max(np.abs(q))))
+            out["strain_max"] = strain
+            out["kappa_eff_hat"] = self.a * 2 * math.sin(phi) / w
+        return out
 
     def state(self, p, guess):
         """One state with B̂_eff by a central difference in μ̂ (μ = 𝒜 μ̂)."""
@@ -111,6 +140,10 @@ class Cell:
         up = self.solve(p, MU_HAT * self.a, g)
         down = self.solve(p, -MU_HAT * self.a, g)
         dphi = (up.p[1] - down.p[1]) / (2 * MU_HAT)
+        if RICHARDSON:
+            up2 = self.solve(p, 2 * MU_HAT * self.a, g)
+            down2 = self.solve(p, -2 * MU_HAT * self.a, g)
+            dphi = (4 * dphi - (up2.p[1] - down2.p[1]) / (4 * MU_HAT)) / 3
         out["b_eff_hat"] = out["w_hat"] / (self.a * dphi)
         return out, g
 
@@ -126,10 +159,51 @@ def continue_to(cell, pressures):
     return rows
 
 
+EXTRA = False       # --extra: also strain_max and kappa_eff_hat
+RICHARDSON = False  # --richardson: B̂_eff's difference extrapolated from steps MU_HAT, 2 MU_HAT
+POINTS = 20001      # --points: the area's trapezoidal rule (and strain_max's samples) on s ∈ [0, 1]
+FLAGS = {"--aspect": float, "--bending": float, "--tol": float, "--max-nodes": int,
+         "--mu-fd": float, "--richardson": None, "--points": int, "--extra": None}
+
+
+def take_flags(argv):
+    """argv without the optional flags (module docstring), and the flags' values."""
+    rest, opts, i = [], {}, 0
+    while i < len(argv):
+        a = argv[i]
+        key, _, val = a.partition("=")
+        if key in FLAGS:
+            if FLAGS[key] is None:
+                opts[key] = True
+            else:
+                if not val:
+                    i += 1
+                    if i >= len(argv):
+                        sys.exit(f"peer.py: {key} needs a value")
+                    val = argv[i]
+                opts[key] = FLAGS[key](val)
+        else:
+            rest.append(a)
+        i += 1
+    return rest, opts
+
+
 def main():
+    global TOL, MAX_NODES, MU_HAT, EXTRA, RICHARDSON, POINTS
+    sys.argv, opts = take_flags(sys.argv)
+    TOL = opts.get("--tol", TOL)
+    MAX_NODES = opts.get("--max-nodes", MAX_NODES)
+    MU_HAT = opts.get("--mu-fd", MU_HAT)
+    EXTRA = opts.get("--extra", False)
+    RICHARDSON = opts.get("--richardson", False)
+    POINTS = opts.get("--points", POINTS)
+    aspect = opts.get("--aspect", 0.5)
+    bending = opts.get("--bending", 1e-4)
     if sys.argv[1] == "solve":
         theta, p = float(sys.argv[2]), float(sys.argv[3])
-        cell = Cell(0.5, float(sys.argv[4]) if len(sys.argv) > 4 else 1e-4, theta)
+        if "--bending" not in opts and len(sys.argv) > 4:
+            bending = float(sys.argv[4])
+        cell = Cell(aspect, bending, theta)
         # Continuation from 1e-6 in ~10 log steps per decade, as a user script would.
         steps = [0.0] if p == 0 else list(np.logspace(-6, math.log10(p), max(2, int(10 * (math.log10(p) + 6)) + 1)))
         t0 = time.perf_counter()
@@ -147,14 +221,14 @@ def main():
         print(json.dumps({"seconds": time.perf_counter() - t0, "rows": rows}))
     elif sys.argv[1] == "moment":
         theta, p, mu_hat = (float(v) for v in sys.argv[2:5])
-        cell = Cell(0.5, 1e-4, theta)
+        cell = Cell(aspect, bending, theta)
         guess = cell.flaccid()
         for q in np.logspace(-6, math.log10(p), 40):
             guess = (lambda s: (s.x, s.y, s.p))(cell.solve(q, 0.0, guess))
         for m in np.linspace(0.0, mu_hat * cell.a, 21)[1:]:
             sol = cell.solve(p, m, guess)
             guess = (sol.x, sol.y, sol.p)
-        print(json.dumps(cell.outputs(p, sol)))
+        print(json.dumps(cell.outputs(p, sol, mu_hat * cell.a)))
     elif sys.argv[1] == "step":
         cell = Cell(0.5, 1e-4, math.pi / 4)
         p0, p1 = 10 ** -1.1, 0.1
