@@ -579,3 +579,32 @@ fn byte_order_marks_and_config_errors() {
         assert!(!stderr(&out).contains("Raw"), "{}", stderr(&out));
     }
 }
+
+/// A moment a hair past the branch's fold (a census draw against the scipy peer: 𝒜 = 0.571,
+/// ℬ = 1.8e-5, Θ = 0.539, 𝒫 = 2.5e-4; `--fold-moment` gives μ̂ = 1.1201505e-3, the moment's
+/// continuation on its coarser meshes reaches 1.1201506e-3, and the finer meshes of the error
+/// estimate have no equilibrium there): exit 1, and the message names the moment, not the
+/// pressure, and says how to locate the fold.
+#[test]
+fn a_moment_a_hair_past_the_fold_says_so() {
+    let out = turgor(&[
+        "solve",
+        "--aspect",
+        "0.57059",
+        "--bending",
+        "1.83129e-05",
+        "--theta",
+        "0.53896",
+        "--pressure",
+        "0.000252526",
+        "--moment=1.1201506e-3",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(stdout(&out).is_empty());
+    let err = stderr(&out);
+    for needle in ["beyond moment", "--fold-moment", "asked μ̂ = 1.1202e-3"] {
+        assert!(err.contains(needle), "{needle}: {err}");
+    }
+}

@@ -795,21 +795,37 @@ fn evaluate<D: Discretization>(
 ) -> Result<Equilibrium, Error> {
     let residual = coarse.max_residual;
     let fail = |cause: turgor_bvp::BvpError| {
+        let mut suggestion = if opts.sixth_order() {
+            "tighten --tol so that the adapted mesh resolves the solution, or use the \
+             4th-order outputs (--order 4)"
+                .to_string()
+        } else {
+            "tighten --tol so that the adapted mesh resolves the solution".to_string()
+        };
+        // Under a moment, the state is the end of the moment's continuation: a moment just
+        // past the branch's fold can be reached on the path's meshes (whose fold lies up to
+        // ~2e-6 further, relative, at --tol 1e-4) and have no equilibrium on the finer ones
+        // (a census of 100 random cells against the scipy peer: μ̂ = 1.1201506e-3 against
+        // `--fold-moment`'s 1.1201505e-3; the message named the pressure).
+        let (what, at) = if model.moment != 0.0 {
+            suggestion.push_str(
+                "; or the moment lies at or just past the fold of its branch, which the \
+                 continuation's meshes place slightly further: `turgor solve --fold-moment` \
+                 locates it",
+            );
+            ("moment μ/(Ȳ L̄)", model.moment)
+        } else {
+            ("pressure", model.pressure)
+        };
         Error::Convergence(ConvergenceError {
-            what: "pressure",
-            reached: model.pressure,
-            target: model.pressure,
-            attempted: model.pressure,
+            what,
+            reached: at,
+            target: at,
+            attempted: at,
             step: 0.0,
             residual,
             cause: format!("the re-solve for the error estimate failed: {cause}"),
-            suggestion: if opts.sixth_order() {
-                "tighten --tol so that the adapted mesh resolves the solution, or use the \
-                 4th-order outputs (--order 4)"
-                    .into()
-            } else {
-                "tighten --tol so that the adapted mesh resolves the solution".into()
-            },
+            suggestion,
             fold: None,
         })
     };
@@ -1273,8 +1289,8 @@ fn sweep(
                 sol.clone()
             };
             apply_moment(model, &full, moment_hat, opts)
-                .map_err(|e| with_user_moment(e, cell))
                 .and_then(|(m, s)| evaluate(cell, &m, &WholeCell(m), &s, None, opts))
+                .map_err(|e| with_user_moment(e, cell))
         } else if half {
             let disc = MirroredCell(HalfCellModel::new(*model));
             evaluate(cell, model, &disc, sol, lin, opts)
