@@ -162,8 +162,28 @@ fn finish(
 /// and 167), agreeing with the scipy peer to 3e-12.
 const FINAL_SOLVE_RETRIES: i32 = 2;
 
-/// [`finish`] for a path state `sol` (linearization `previous`) that needs the final solve;
-/// `at`: the load and its value there, for the error.
+/// `attempt(tol)`, and while `retry` says its result failed on the meshes of that tolerance,
+/// `attempt` again on meshes refined to a tenth of it, at most `times` more times (never
+/// below [`MIN_TOL`]): the final solve ([`to_tol`], [`FINAL_SOLVE_RETRIES`]) and the
+/// arclength leg past a failure of the linear steps ([`load_path`]).
+fn on_finer_meshes<T>(
+    tol: f64,
+    times: i32,
+    mut attempt: impl FnMut(f64) -> T,
+    retry: impl Fn(&T) -> bool,
+) -> T {
+    let mut result = attempt(tol);
+    for k in 1..=times {
+        let finer = tol * 10f64.powi(-k);
+        if finer < MIN_TOL || !retry(&result) {
+            break;
+        }
+        result = attempt(finer);
+    }
+    result
+}
+
+/// [`finish`] for a path state `sol` (linearization `previous`) that needs the final solve.
 fn to_tol(
     model: &ChainModel,
     sol: MultiSolution,
@@ -178,17 +198,18 @@ fn to_tol(
         };
         solve_multi_linearized(model, guess, &sopts, Some(previous))
     };
-    let mut result = solve(opts.tol, sol.clone());
-    for k in 1..=FINAL_SOLVE_RETRIES {
-        let tol = opts.tol * 10f64.powi(-k);
-        match &result {
-            Err(BvpError::NewtonFailed { .. } | BvpError::Singular { .. }) if tol >= MIN_TOL => {
-                result = solve(tol, sol.clone());
-            }
-            _ => break,
-        }
-    }
-    result.map_err(|cause| {
+    on_finer_meshes(
+        opts.tol,
+        FINAL_SOLVE_RETRIES,
+        |tol| solve(tol, sol.clone()),
+        |r| {
+            matches!(
+                r,
+                Err(BvpError::NewtonFailed { .. } | BvpError::Singular { .. })
+            )
+        },
+    )
+    .map_err(|cause| {
         single_failure(
             "the final solve at --tol (the loads asked)",
             cause,
@@ -328,23 +349,26 @@ fn load_path(
             // tenth of `tol` (as the final solve, FINAL_SOLVE_RETRIES): census case `sym008`
             // at μ̂ = −1.8e-3, whose linear steps left the branch at τ = 0.782, goes on to
             // τ = 1 so, and not on the meshes of `tol` 1e-4.
-            let mut leg_tol = opts.tol;
-            loop {
-                let solver = SolverOptions {
-                    tol: leg_tol,
-                    ..solver_options(opts, cells)
-                };
-                match arclength_leg(family, s.clone(), f.reached, to, solver) {
-                    Err(ContinuationError::Failed(g))
-                        if !matches!(g.cause, BvpError::SignChange { .. }) =>
-                    {
-                        if leg_tol < opts.tol || 0.1 * leg_tol < MIN_TOL {
-                            return Err(ContinuationError::Failed(f));
-                        }
-                        leg_tol *= 0.1;
-                    }
-                    other => return other,
-                }
+            let short_of_fold = |r: &Result<_, ContinuationError<Error>>| {
+                matches!(r, Err(ContinuationError::Failed(g))
+                    if !matches!(g.cause, BvpError::SignChange { .. }))
+            };
+            let leg = on_finer_meshes(
+                opts.tol,
+                1,
+                |tol| {
+                    let solver = SolverOptions {
+                        tol,
+                        ..solver_options(opts, cells)
+                    };
+                    arclength_leg(family, s.clone(), f.reached, to, solver)
+                },
+                short_of_fold,
+            );
+            if short_of_fold(&leg) {
+                Err(ContinuationError::Failed(f))
+            } else {
+                leg
             }
         }
         other => other,
@@ -1001,8 +1025,8 @@ fn first_load_fold(
     );
     let branch = multi_arclength(family, start, lambda0, 1.0, &aopts, |_| {
         ControlFlow::Continue(())
-    });
-    let branch = branch.ok()?;
+    })
+    .ok()?;
     let fold = branch.folds.first().filter(|f| f.lambda < upto)?;
     // A fold below `reached`: the continuation's steps jumped it (census case `force000`: one
     // asymmetric cell under a couple and an end force, whose branch folds at τ = 0.43348
@@ -1037,11 +1061,9 @@ fn first_load_fold(
 /// flags (": couple …, gravity …"; empty if it has none).
 fn loads_at(target: &ChainModel, tau: f64) -> String {
     let l = &target.loads;
-    // μ̂ = M/(Ȳ L_L); the model's couple is M/(Ȳ L̄) and its wall lengths are over L̄.
-    let couple_hat = |t: f64| t * l.couple / target.walls[0].length;
     let mut at = Vec::new();
     if l.couple != 0.0 {
-        at.push(format!("{COUPLE} = {:.6e}", couple_hat(tau)));
+        at.push(format!("{COUPLE} = {:.6e}", couple_hat(target, tau)));
     }
     if l.gravity != 0.0 {
         at.push(format!("gravity 𝒢 = ρ_c g L̄²/Ȳ = {:.6e}", tau * l.gravity));
@@ -1063,13 +1085,18 @@ fn loads_at(target: &ChainModel, tau: f64) -> String {
     }
 }
 
+/// The couple `μ̂ = M/(Ȳ L_L)` of `target` at the fraction `tau` of its end loads (the
+/// model's couple is `M/(Ȳ L̄)` and its wall lengths are over `L̄`).
+fn couple_hat(target: &ChainModel, tau: f64) -> f64 {
+    tau * target.loads.couple / target.walls[0].length
+}
+
 /// What to try when the end loads' path of `target` folds (`found`): the loads there,
 /// dimensionless (as `turgor chain`'s flags), a branch point passed before it, and, with a
 /// couple, the trace that follows its branch through its folds.
 fn fold_suggestion(target: &ChainModel, found: &LoadFold) -> String {
     let tau = found.fold;
     let l = &target.loads;
-    let couple_hat = |t: f64| t * l.couple / target.walls[0].length;
     let loads = loads_at(target, tau);
     let before = found.branch_point.map_or(String::new(), |(a, b)| {
         // Digits enough to tell the two ends apart (4 at least, 10 at most).
@@ -1080,7 +1107,11 @@ fn fold_suggestion(target: &ChainModel, found: &LoadFold) -> String {
             10
         };
         let couple = if l.couple != 0.0 {
-            format!(" (μ̂ = {:.p$e} – {:.p$e})", couple_hat(a), couple_hat(b))
+            format!(
+                " (μ̂ = {:.p$e} – {:.p$e})",
+                couple_hat(target, a),
+                couple_hat(target, b)
+            )
         } else {
             String::new()
         };
